@@ -49,6 +49,12 @@ add_library(poresift_core
   src/percolation/bed_index.cpp
   src/percolation/fines_engine.cpp
   src/percolation/statistics.cpp
+  src/bed/equilibrium.cpp
+  src/bed/fire.cpp
+  src/bed/protocol.cpp
+  src/bed/stage_runner.cpp
+  src/bed/settling.cpp
+  src/bed/compression.cpp
 )
 add_library(poresift::poresift ALIAS poresift_core)
 set_target_properties(poresift_core PROPERTIES OUTPUT_NAME poresift EXPORT_NAME poresift)
@@ -95,6 +101,7 @@ add_library(poresift_io
   src/io/dem_state.cpp
   src/io/report.cpp
   src/io/study_cache.cpp
+  src/io/bed_config.cpp
 )
 add_library(poresift::io ALIAS poresift_io)
 set_target_properties(poresift_io PROPERTIES EXPORT_NAME io)

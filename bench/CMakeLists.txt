@@ -28,3 +28,7 @@ poresift_benchmark(bench_ls_growth bench_ls_growth.cpp)
 poresift_benchmark(bench_percolate bench_percolate.cpp)
 target_link_libraries(bench_percolate PRIVATE poresift::io)
 target_compile_definitions(bench_percolate PRIVATE PORESIFT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+
+# Packed-bed generation end to end: the paper's settled and compressed beds, and the LIGGGHTS peer
+# deck's problem (bench/run_liggghts_bed.sh runs LIGGGHTS on it).
+poresift_benchmark(bench_bed bench_bed.cpp)

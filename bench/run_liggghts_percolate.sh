@@ -51,7 +51,8 @@ for rep in $(seq 1 "$REPS"); do
       LIGR[$R,$np]="${LIGR[$R,$np]:-} $rate"
       echo "LIGGGHTS R=$R np=$np rep $rep: loop $loop s, $rate fine-steps/s"
       if [ "$rep" = 1 ] && [ "$np" = 1 ] && [ -f "$DECKDIR/analyze.py" ]; then
-        PHYS[$R]=$(python3 "$DECKDIR/analyze.py" fines "$WORK/bed.dump" "$WORK/fines_final_$tag.dump" | head -1)
+        stats=$(python3 "$DECKDIR/analyze.py" fines "$WORK/bed.dump" "$WORK/fines_final_$tag.dump")
+        PHYS[$R]=${stats%%$'\n'*}  # its first line (no pipe into head: with pipefail a closed pipe would end the script)
       fi
     done
     if [ -n "$BENCH" ]; then

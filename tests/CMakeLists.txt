@@ -25,6 +25,8 @@ poresift_test_tier(unit
   unit/test_scene_toml.cpp
   unit/test_io_dem_state.cpp
   unit/test_size_distribution.cpp
+  unit/test_bed_protocol.cpp
+  unit/test_bed_config.cpp
   unit/test_percolation.cpp
 )
 target_compile_definitions(test_unit PRIVATE PORESIFT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -49,8 +51,10 @@ poresift_test_tier(validation
   validation/test_dem_servo.cpp
   validation/test_paper_closed_forms.cpp
   validation/test_percolation_vs_dem.cpp
+  validation/test_percolation_regimes.cpp
   validation/test_throats_crystals.cpp
   validation/test_size_distribution_paper.cpp
+  validation/test_bed_generation.cpp
 )
 # The fines engine against dem::Simulation on the LIGGGHTS bed (test_percolation_vs_dem.cpp).
 target_compile_definitions(test_validation PRIVATE PORESIFT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
@@ -72,4 +76,12 @@ if(PORESIFT_BUILD_APPS)
   add_test(NAME cli.percolate
            COMMAND ${PORESIFT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_percolate_cli.py $<TARGET_FILE:poresift>)
   set_tests_properties(cli.percolate PROPERTIES LABELS cli TIMEOUT 300)
+endif()
+
+# `poresift bed`: recipes, JSON keys, --particles, seeds, interrupt and resume (tests/cli/test_bed_cli.py).
+if(PORESIFT_BUILD_APPS)
+  add_test(NAME cli.bed
+           COMMAND ${PORESIFT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bed_cli.py $<TARGET_FILE:poresift>
+                   ${PROJECT_SOURCE_DIR}/studies/beds)
+  set_tests_properties(cli.bed PROPERTIES LABELS cli TIMEOUT 300)
 endif()

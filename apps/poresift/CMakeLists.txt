@@ -12,6 +12,7 @@ add_executable(poresift
   cmd_dem.cpp
   cmd_percolate.cpp
   cmd_reproduce.cpp
+  cmd_bed.cpp
   plotting.cpp
 )
 target_link_libraries(poresift PRIVATE poresift::poresift poresift::io CLI11::CLI11 nlohmann_json::nlohmann_json

@@ -46,6 +46,9 @@
 namespace poresift::cli {
 namespace {
 
+// Bins of the depth distributions: D / 2 (the bed's layers, ~0.8 D apart, make finer bins ragged).
+constexpr double kDepthBinOverD = 0.5;
+
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_percolate_signal(int signo) { g_signal = signo; }
 
@@ -467,7 +470,7 @@ int run(PercolateOptions& o) {
     const double t = static_cast<double>(step) * o.dt;
     if (step % sample_steps == 0 || step == total_steps) recorder.sample(t, now);
     if (snapshot_steps.count(step)) {
-      const percolation::DepthDistribution dist = percolation::depth_distribution(now, engine.free_surface_z_m(), D, t);
+      const percolation::DepthDistribution dist = percolation::depth_distribution(now, engine.free_surface_z_m(), D, t, kDepthBinOverD);
       write_snapshot(dir, t, now, recorder, engine, !o.no_vtk, dist);
       if (!o.no_plot) run_plot_script("percolation.py", {"snapshot", dir.string(), time_tag(t), fmt::format("{:g}", R)});
       written.push_back(time_tag(t));
@@ -540,7 +543,7 @@ int run(PercolateOptions& o) {
 
   const auto& last = recorder.series().back();
   const percolation::Velocities vel = recorder.velocities(final_state, o.dt);
-  const percolation::DepthDistribution dist = percolation::depth_distribution(final_state, engine.free_surface_z_m(), D, o.time);
+  const percolation::DepthDistribution dist = percolation::depth_distribution(final_state, engine.free_surface_z_m(), D, o.time, kDepthBinOverD);
   const auto& k = engine.counters();
   const auto& tr = engine.time_step_report();
   const double n_d = static_cast<double>(n);

@@ -18,5 +18,6 @@ Subcommand add_throats_command(CLI::App& root);
 Subcommand add_dem_command(CLI::App& root);
 Subcommand add_percolate_command(CLI::App& root);
 Subcommand add_reproduce_command(CLI::App& root);
+Subcommand add_bed_command(CLI::App& root);
 
 }  // namespace poresift::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
                                    add_figure_command(app), add_dem_command(app)};
   commands.push_back(add_percolate_command(app));
   commands.push_back(add_reproduce_command(app));
+  commands.push_back(add_bed_command(app));
 
   try {
     app.parse(argc, argv);

@@ -860,8 +860,27 @@ void FinesEngine::Impl::evaluate(Block& b, Scratch& s, EngineCounters& c, std::s
   b.contact.swap(s.next_contact);
 }
 
-void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, Scratch& s, EngineCounters& c,
+void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, Scratch& s, EngineCounters& total,
                                 bool freeze) const {
+  // Counted locally and added once: the blocks' counters sit side by side, and threads writing
+  // them every step would share cache lines.
+  EngineCounters c;
+  struct Flush {
+    EngineCounters& to;
+    const EngineCounters& from;
+    ~Flush() {
+      to.fine_steps += from.fine_steps;
+      to.integrated_steps += from.integrated_steps;
+      to.frozen_steps += from.frozen_steps;
+      to.contact_steps += from.contact_steps;
+      to.pair_evaluations += from.pair_evaluations;
+      to.floor_evaluations += from.floor_evaluations;
+      to.rescans += from.rescans;
+      to.rescan_candidates += from.rescan_candidates;
+      to.fixed_points += from.fixed_points;
+      to.rested += from.rested;
+    }
+  } flush{total, c};
   const double dt = config.dt_s;
   for (std::size_t k = 0; k < steps; ++k) {
     const std::size_t step_no = step0 + k + 1;

@@ -308,7 +308,9 @@ TEST(PercolationStatistics, TrappedMeansStillOverTheWindow) {
     fines[0].position_m.x = 0.01 + 1e-6 * k;  // rattles by 1 um: trapped
     fines[1].position_m.z -= 1e-4;            // sinks 0.1 mm per sample: not
     rec.sample(0.01 * k, fines);
-    if (k < 5) EXPECT_EQ(rec.series().back().trapped, 0u) << "before a whole window";
+    if (k < 5) {
+      EXPECT_EQ(rec.series().back().trapped, 0u) << "before a whole window";
+    }
   }
   EXPECT_TRUE(rec.trapped(0));
   EXPECT_FALSE(rec.trapped(1));

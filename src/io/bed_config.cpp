@@ -1,0 +1,344 @@
+#include "poresift/io/bed_config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+namespace poresift::io {
+namespace {
+
+std::string join(std::initializer_list<std::string_view> items) {
+  std::string s;
+  for (auto it : items) s += (s.empty() ? "" : ", ") + std::string(it);
+  return s;
+}
+
+std::string dotted(const std::string& where, std::string_view key) {
+  return where.empty() ? std::string(key) : where + "." + std::string(key);
+}
+
+// Typed values out of toml++ tables, failing with the file, the node's line, the dotted key and
+// what is allowed (the conventions of scene_toml.cpp).
+class Reader {
+ public:
+  explicit Reader(std::filesystem::path file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const toml::node* node, const std::string& key, const std::string& what) const {
+    const std::size_t line = node != nullptr ? node->source().begin.line : 0;
+    throw InputError(file_, line, key.empty() ? what : key + ": " + what);
+  }
+
+  void check_keys(const toml::table& t, const std::string& where, std::initializer_list<std::string_view> allowed) const {
+    for (auto&& [k, v] : t) {
+      if (std::find(allowed.begin(), allowed.end(), k.str()) != allowed.end()) continue;
+      throw InputError(file_, k.source().begin.line != 0 ? k.source().begin.line : v.source().begin.line,
+                       fmt::format("unknown key '{}'; allowed {}: {}", dotted(where, k.str()),
+                                   where.empty() ? "at the top level" : "in [" + where + "]", join(allowed)));
+    }
+  }
+
+  const toml::table* table(const toml::table& parent, const std::string& where, std::string_view key) const {
+    const toml::node* n = parent.get(key);
+    if (n == nullptr) return nullptr;
+    const auto* t = n->as_table();
+    if (t == nullptr) fail(n, dotted(where, key), "must be a table");
+    return t;
+  }
+
+  std::optional<double> number(const toml::table& t, const std::string& where, std::string_view key) const {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return std::nullopt;
+    const auto v = n->is_number() ? n->value<double>() : std::nullopt;
+    if (!v || !std::isfinite(*v)) fail(n, dotted(where, key), "must be a finite number");
+    return v;
+  }
+  // A number in an interval; lo_open / hi_open exclude the end (hi = inf: no upper bound).
+  void number_in(const toml::table& t, const std::string& where, std::string_view key, double& out, double lo, double hi,
+                 bool lo_open, bool hi_open) const {
+    const auto v = number(t, where, key);
+    if (!v) return;
+    const bool ok = (lo_open ? *v > lo : *v >= lo) && (hi_open ? *v < hi : *v <= hi);
+    if (!ok) {
+      const std::string interval = std::isinf(hi) ? fmt::format("{} {:g}", lo_open ? ">" : ">=", lo)
+                                                  : fmt::format("in {}{:g}, {:g}{}", lo_open ? '(' : '[', lo, hi, hi_open ? ')' : ']');
+      fail(t.get(key), dotted(where, key), fmt::format("must be {} (got {:g})", interval, *v));
+    }
+    out = *v;
+  }
+  void positive(const toml::table& t, const std::string& where, std::string_view key, double& out) const {
+    number_in(t, where, key, out, 0.0, INFINITY, true, false);
+  }
+
+  std::optional<std::int64_t> integer(const toml::table& t, const std::string& where, std::string_view key,
+                                      std::int64_t min) const {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return std::nullopt;
+    const auto* i = n->as_integer();
+    if (i == nullptr) fail(n, dotted(where, key), fmt::format("must be an integer >= {}", min));
+    if (i->get() < min) fail(n, dotted(where, key), fmt::format("must be an integer >= {} (got {})", min, i->get()));
+    return i->get();
+  }
+
+  std::optional<bool> boolean(const toml::table& t, const std::string& where, std::string_view key) const {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return std::nullopt;
+    const auto* b = n->as_boolean();
+    if (b == nullptr) fail(n, dotted(where, key), "must be true or false");
+    return b->get();
+  }
+
+  // One of `allowed` (index), or nullopt when absent.
+  std::optional<std::size_t> choice(const toml::table& t, const std::string& where, std::string_view key,
+                                    std::initializer_list<std::string_view> allowed) const {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return std::nullopt;
+    const auto* s = n->as_string();
+    if (s == nullptr) fail(n, dotted(where, key), "must be a string; allowed: " + join(allowed));
+    const auto it = std::find(allowed.begin(), allowed.end(), s->get());
+    if (it == allowed.end()) fail(n, dotted(where, key), fmt::format("'{}' is not allowed; allowed: {}", s->get(), join(allowed)));
+    return static_cast<std::size_t>(it - allowed.begin());
+  }
+
+  const std::filesystem::path& file() const noexcept { return file_; }
+
+ private:
+  std::filesystem::path file_;
+};
+
+void read_distribution(const Reader& rd, const toml::table& root, bed::SizeDistribution& d) {
+  const std::string w = "size_distribution";
+  const toml::table* t = rd.table(root, "", w);
+  if (t == nullptr) return;
+  rd.check_keys(*t, w, {"kind", "diameter", "half_width", "small_fraction", "basis", "class_increment", "sigma",
+                        "log_sigma", "truncation_sigmas", "table"});
+  if (const auto k = rd.choice(*t, w, "kind", {"monodisperse", "uniform", "bidisperse", "normal", "log_normal", "table"}))
+    d.kind = static_cast<bed::SizeDistributionKind>(*k);
+  if (const auto b = rd.choice(*t, w, "basis", {"volume", "number"})) d.basis = *b == 0 ? bed::FractionBasis::volume : bed::FractionBasis::number;
+  rd.positive(*t, w, "diameter", d.diameter_m);
+  rd.number_in(*t, w, "half_width", d.half_width, 0.0, 1.0, false, true);
+  rd.number_in(*t, w, "small_fraction", d.small_fraction, 0.0, 1.0, false, false);
+  rd.positive(*t, w, "class_increment", d.class_increment_over_D);
+  rd.positive(*t, w, "sigma", d.sigma_m);
+  rd.positive(*t, w, "log_sigma", d.log_sigma);
+  rd.positive(*t, w, "truncation_sigmas", d.truncation_sigmas);
+  if (const toml::node* n = t->get("table")) {
+    const auto* a = n->as_array();
+    const std::string msg = "must be an array of [diameter (m, > 0), fraction (>= 0)] pairs";
+    if (a == nullptr || a->empty()) rd.fail(n, w + ".table", msg);
+    d.table.clear();
+    for (const auto& row : *a) {
+      const auto* pair = row.as_array();
+      if (pair == nullptr || pair->size() != 2 || !(*pair)[0].is_number() || !(*pair)[1].is_number()) rd.fail(&row, w + ".table", msg);
+      const double dia = *(*pair)[0].value<double>(), frac = *(*pair)[1].value<double>();
+      if (!(dia > 0.0 && std::isfinite(dia)) || !(frac >= 0.0 && std::isfinite(frac))) rd.fail(&row, w + ".table", msg);
+      d.table.push_back({dia, frac});
+    }
+    if (d.kind != bed::SizeDistributionKind::table) rd.fail(n, w + ".table", "only for kind = \"table\"");
+  } else if (d.kind == bed::SizeDistributionKind::table) {
+    rd.fail(t, w, "kind = \"table\" needs table = [[diameter, fraction], ...]");
+  }
+  try {
+    bed::validate(d);
+  } catch (const std::invalid_argument& e) {
+    rd.fail(t, w, e.what());
+  }
+}
+
+void read_material(const Reader& rd, const toml::table& root, contact::Material& m, bool needs_modulus) {
+  const std::string w = "material";
+  const toml::table* t = rd.table(root, "", w);
+  if (t == nullptr) {
+    if (needs_modulus) rd.fail(nullptr, w, "required table [material] missing (youngs_modulus is required for compression)");
+    return;
+  }
+  rd.check_keys(*t, w, {"density", "restitution", "friction", "youngs_modulus", "poisson_ratio", "rolling_friction"});
+  rd.positive(*t, w, "density", m.density_kg_m3);
+  rd.number_in(*t, w, "restitution", m.restitution, 0.0, 1.0, true, false);
+  rd.number_in(*t, w, "friction", m.friction, 0.0, INFINITY, false, false);
+  if (needs_modulus && t->get("youngs_modulus") == nullptr) rd.fail(t, w + ".youngs_modulus", "required key missing in [material] (Hertz contacts)");
+  rd.positive(*t, w, "youngs_modulus", m.youngs_modulus_pa);
+  rd.number_in(*t, w, "poisson_ratio", m.poisson_ratio, -1.0, 0.5, true, true);
+  rd.number_in(*t, w, "rolling_friction", m.rolling_friction, 0.0, INFINITY, false, false);
+}
+
+// The static criteria keys of a table, over the given defaults.
+void read_criteria(const Reader& rd, const toml::table& t, const std::string& w, bed::StaticCriteria& c) {
+  rd.positive(t, w, "kinetic_energy_ratio", c.kinetic_energy_ratio);
+  rd.positive(t, w, "unbalanced_force_ratio", c.unbalanced_force_ratio);
+  if (const auto d = rd.number(t, w, "displacement")) c.displacement_over_D = *d;
+  if (const auto d = rd.number(t, w, "pressure_tolerance")) c.pressure_tolerance = *d;
+  rd.positive(t, w, "check_interval", c.check_interval_s);
+  rd.positive(t, w, "max_time", c.max_time_s);
+}
+
+void read_fire(const Reader& rd, const toml::table& root, bed::FireOptions& f) {
+  const std::string w = "fire";
+  const toml::table* t = rd.table(root, "", w);
+  if (t == nullptr) return;
+  rd.check_keys(*t, w, {"alpha_start", "alpha_decay", "delay_steps"});
+  rd.number_in(*t, w, "alpha_start", f.alpha_start, 0.0, 1.0, true, true);
+  rd.number_in(*t, w, "alpha_decay", f.alpha_decay, 0.0, 1.0, true, false);
+  if (const auto n = rd.integer(*t, w, "delay_steps", 0)) f.delay_steps = static_cast<std::size_t>(*n);
+}
+
+bed::Relaxation relaxation(std::size_t index) { return index == 0 ? bed::Relaxation::damped : bed::Relaxation::fire; }
+
+void read_settling(const Reader& rd, const toml::table& root, bed::SettlingOptions& o) {
+  const std::string w = "settling";
+  const toml::table* t = rd.table(root, "", w);
+  if (root.get("compression") != nullptr) rd.fail(root.get("compression"), "compression", "only for protocol = \"compression\"");
+  if (t == nullptr) return;
+  rd.check_keys(*t, w, {"side", "side_x", "side_y", "gravity", "lattice_gap", "lattice_jitter", "time_step_fraction", "skin", "stage"});
+  if (t->get("side") != nullptr && (t->get("side_x") != nullptr || t->get("side_y") != nullptr))
+    rd.fail(t->get("side"), w + ".side", "give side, or side_x and side_y, not both");
+  double side = o.side_x_over_D;
+  rd.positive(*t, w, "side", side);
+  o.side_x_over_D = o.side_y_over_D = side;
+  rd.positive(*t, w, "side_x", o.side_x_over_D);
+  rd.positive(*t, w, "side_y", o.side_y_over_D);
+  rd.positive(*t, w, "gravity", o.gravity_m_s2);
+  rd.number_in(*t, w, "lattice_gap", o.lattice_gap, 0.0, INFINITY, false, false);
+  rd.number_in(*t, w, "lattice_jitter", o.lattice_jitter, 0.0, 1.0, false, false);
+  rd.number_in(*t, w, "time_step_fraction", o.time_step_fraction, 0.0, 0.3, true, false);
+  rd.positive(*t, w, "skin", o.skin_over_D);
+  if (const toml::node* n = t->get("stage")) {
+    const auto* a = n->as_array();
+    if (a == nullptr || !a->is_array_of_tables() || a->empty()) rd.fail(n, w + ".stage", "must be an array of tables ([[settling.stage]])");
+    const auto defaults = bed::SettlingOptions::default_settling_stages();
+    o.stages.clear();
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const std::string ws = fmt::format("settling.stage[{}]", i);
+      const auto& st = *(*a)[i].as_table();
+      rd.check_keys(st, ws, {"stiffness", "relaxation", "kinetic_energy_ratio", "unbalanced_force_ratio", "displacement",
+                             "check_interval", "max_time"});
+      bed::SettlingStage s = defaults[std::min<std::size_t>(i, 1)];
+      if (st.get("stiffness") == nullptr) rd.fail(&st, ws + ".stiffness", "required key missing (linear k_n, N/m)");
+      rd.positive(st, ws, "stiffness", s.normal_stiffness_n_m);
+      if (const auto r = rd.choice(st, ws, "relaxation", {"damped", "fire"})) s.relaxation = relaxation(*r);
+      else s.relaxation = i == 0 ? bed::Relaxation::damped : bed::Relaxation::fire;
+      read_criteria(rd, st, ws, s.criteria);
+      o.stages.push_back(s);
+    }
+  }
+}
+
+void read_compression(const Reader& rd, const toml::table& root, bed::CompressionOptions& o, std::filesystem::path& packing) {
+  const std::string w = "compression";
+  if (root.get("settling") != nullptr) rd.fail(root.get("settling"), "settling", "only for protocol = \"settling\"");
+  const toml::table* t = rd.table(root, "", w);
+  if (t == nullptr) rd.fail(nullptr, w, "required table [compression] missing (it needs pressure or target_mean_overlap)");
+  rd.check_keys(*t, w, {"packing", "side", "growth_rate", "box_packing_fraction", "jamming_pressure", "pressure", "target_mean_overlap",
+                        "overlap_tolerance", "max_overlap_iterations", "relaxation", "time_step_fraction", "servo_crossings",
+                        "skin", "kinetic_energy_ratio", "unbalanced_force_ratio", "pressure_tolerance", "check_interval",
+                        "max_time"});
+  if (const toml::node* n = t->get("packing")) {
+    const auto* str = n->as_string();
+    if (str == nullptr || str->get().empty()) rd.fail(n, w + ".packing", "must be the path of a bed file (relative to the recipe)");
+    packing = str->get();
+    if (packing.is_relative()) packing = rd.file().parent_path() / packing;
+  }
+  rd.positive(*t, w, "side", o.side_over_D);
+  rd.positive(*t, w, "growth_rate", o.ls_growth_rate);
+  rd.number_in(*t, w, "box_packing_fraction", o.ls_box_packing_fraction, 0.0, 0.74, true, true);
+  rd.positive(*t, w, "jamming_pressure", o.ls_jamming_pressure);
+  const toml::node* p = t->get("pressure");
+  const toml::node* target = t->get("target_mean_overlap");
+  if (p != nullptr && target != nullptr) rd.fail(target, w + ".target_mean_overlap", "give pressure or target_mean_overlap, not both");
+  if (p == nullptr && target == nullptr) rd.fail(t, w, "the load is missing: give pressure (Pa) or target_mean_overlap (delta/D)");
+  rd.positive(*t, w, "pressure", o.pressure_pa);
+  if (target != nullptr) {
+    o.pressure_pa = 0.0;
+    rd.number_in(*t, w, "target_mean_overlap", o.target_mean_overlap, 0.0, 0.134, true, true);
+  }
+  rd.positive(*t, w, "overlap_tolerance", o.overlap_tolerance);
+  if (const auto n = rd.integer(*t, w, "max_overlap_iterations", 1)) o.max_overlap_iterations = static_cast<std::size_t>(*n);
+  if (const auto r = rd.choice(*t, w, "relaxation", {"damped", "fire"})) o.relaxation = relaxation(*r);
+  rd.number_in(*t, w, "time_step_fraction", o.time_step_fraction, 0.0, 0.3, true, false);
+  rd.positive(*t, w, "servo_crossings", o.servo_time_crossings);
+  rd.positive(*t, w, "skin", o.skin_over_D);
+  read_criteria(rd, *t, w, o.criteria);
+}
+
+void read_output(const Reader& rd, const toml::table& root, BedOutput& out) {
+  const toml::table* t = rd.table(root, "", "output");
+  if (t == nullptr) return;
+  rd.check_keys(*t, "output", {"vtk", "throats"});
+  out.vtk = rd.boolean(*t, "output", "vtk").value_or(out.vtk);
+  out.throats = rd.boolean(*t, "output", "throats").value_or(out.throats);
+}
+
+}  // namespace
+
+BedConfig parse_bed_config(std::string_view text, const std::filesystem::path& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source.string());
+  } catch (const toml::parse_error& e) {
+    throw InputError(source, e.source().begin.line, fmt::format("not valid TOML: {}", e.description()));
+  }
+  const Reader rd(source);
+  rd.check_keys(root, "", {"bed", "size_distribution", "material", "settling", "compression", "fire", "output"});
+  BedConfig c;
+  c.source = source;
+  const toml::table* b = rd.table(root, "", "bed");
+  if (b == nullptr) rd.fail(nullptr, "bed", "required table [bed] missing (it needs protocol = \"settling\" or \"compression\")");
+  rd.check_keys(*b, "bed", {"protocol", "particles", "seed"});
+  const auto protocol = rd.choice(*b, "bed", "protocol", {"settling", "compression"});
+  if (!protocol) rd.fail(b, "bed.protocol", "required key missing in [bed]; allowed: settling, compression");
+  c.protocol = *protocol == 0 ? BedProtocol::settling : BedProtocol::compression;
+  const auto particles = rd.integer(*b, "bed", "particles", 2);
+  const auto seed = rd.integer(*b, "bed", "seed", 0);
+
+  const toml::table* section = nullptr;
+  try {
+    if (c.protocol == BedProtocol::settling) {
+      auto& o = c.settling;
+      if (particles) o.particles = static_cast<std::size_t>(*particles);
+      if (seed) o.seed = static_cast<std::uint64_t>(*seed);
+      read_distribution(rd, root, o.distribution);
+      read_material(rd, root, o.material, false);
+      read_settling(rd, root, o);
+      read_fire(rd, root, o.fire);
+      section = rd.table(root, "", "settling");
+      bed::validate(o);
+    } else {
+      auto& o = c.compression;
+      if (particles) o.particles = static_cast<std::size_t>(*particles);
+      if (seed) o.seed = static_cast<std::uint64_t>(*seed);
+      read_distribution(rd, root, o.distribution);
+      read_material(rd, root, o.material, true);
+      read_compression(rd, root, o, c.packing);
+      read_fire(rd, root, o.fire);
+      section = rd.table(root, "", "compression");
+      bed::validate(o);
+    }
+  } catch (const std::invalid_argument& e) {
+    // What only the whole recipe shows (a stage's criteria, the box against the sizes).
+    rd.fail(section != nullptr ? static_cast<const toml::node*>(section) : b, "", e.what());
+  }
+  read_output(rd, root, c.output);
+  return c;
+}
+
+BedConfig read_bed_config(const std::filesystem::path& path) {
+  const detail::FileText file(path);
+  return parse_bed_config(file.text(), path);
+}
+
+void set_particles(BedConfig& c, std::size_t n) {
+  if (c.protocol == BedProtocol::settling) c.settling = bed::with_particles(c.settling, n);
+  else c.compression = bed::with_particles(c.compression, n);
+}
+
+void set_seed(BedConfig& c, std::uint64_t seed) {
+  c.settling.seed = seed;
+  c.compression.seed = seed;
+}
+
+}  // namespace poresift::io
