@@ -14,13 +14,10 @@
 // Interruption: SIGINT and SIGTERM finish the step in progress, write checkpoint.json and
 // checkpoint.bin (the engine's whole state and the statistics so far) and exit with 128 + the
 // signal; the same command with --resume DIR/checkpoint.json continues bit for bit.
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -48,9 +45,6 @@ namespace {
 
 // Bins of the depth distributions: D / 2 (the bed's layers, ~0.8 D apart, make finer bins ragged).
 constexpr double kDepthBinOverD = 0.5;
-
-volatile std::sig_atomic_t g_signal = 0;
-extern "C" void on_percolate_signal(int signo) { g_signal = signo; }
 
 struct PercolateOptions {
   std::string bed;
@@ -84,13 +78,6 @@ struct PercolateOptions {
   CLI::Option* R_opt = nullptr;
   CLI::Option* fines_opt = nullptr;
 };
-
-std::string duration(double s) {
-  if (!std::isfinite(s)) return "?";
-  if (s < 60) return fmt::format("{:.0f}s", s);
-  if (s < 3600) return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60));
-  return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
-}
 
 std::array<bool, 3> parse_periodic(const std::string& text) {
   if (text == "none") return {false, false, false};
@@ -440,15 +427,8 @@ int run(PercolateOptions& o) {
   const std::filesystem::path dir = prepare_output_directory(o.out);
   if (start == 0 && !o.no_vtk) io::write_spheres_vtp(dir / "bed.vtp", bed);
 
-  struct sigaction sa {};
-  sa.sa_handler = on_percolate_signal;
-  sigemptyset(&sa.sa_mask);
-  struct sigaction old_int {}, old_term {};
-  g_signal = 0;
-  sigaction(SIGINT, &sa, &old_int);
-  sigaction(SIGTERM, &sa, &old_term);
-
-  const bool bar = !o.quiet && isatty(STDERR_FILENO);
+  InterruptGuard interrupt;
+  ProgressBar bar(o.quiet);
   using clock = std::chrono::steady_clock;
   double stepping_s = 0.0;
   const std::uint64_t fine_steps_at_start = engine.counters().fine_steps;
@@ -456,8 +436,7 @@ int run(PercolateOptions& o) {
   if (start == 0) recorder.sample(0.0, engine.fines());
   std::size_t step = start;
   const auto t_start = clock::now();
-  auto last_draw = t_start;
-  while (step < total_steps && g_signal == 0) {
+  while (step < total_steps && interrupt.signal() == 0) {
     // Up to the next sample (or snapshot) step.
     std::size_t next = std::min(total_steps, (step / sample_steps + 1) * sample_steps);
     const auto snap = snapshot_steps.upper_bound(step);
@@ -475,33 +454,26 @@ int run(PercolateOptions& o) {
       if (!o.no_plot) run_plot_script("percolation.py", {"snapshot", dir.string(), time_tag(t), fmt::format("{:g}", R)});
       written.push_back(time_tag(t));
     }
-    if (bar) {
-      const auto tnow = clock::now();
-      if (tnow - last_draw > std::chrono::milliseconds(250) || step == total_steps) {
-        last_draw = tnow;
-        const double elapsed = std::chrono::duration<double>(tnow - t_start).count();
-        const double frac = static_cast<double>(step) / static_cast<double>(total_steps);
-        const double done = static_cast<double>(step - start);
-        const double rate = elapsed > 0 ? done / elapsed : 0.0;
-        const int width = 30;
-        const int filled = static_cast<int>(frac * width);
-        const auto& last = recorder.series().back();
-        std::cerr << fmt::format("\r[{}{}] {:5.1f}%  t = {:.4g} / {:.4g} s  trapped {:.3f} passed {:.3f}  {:.3g} fine-steps/s  ETA {}   ",
-                                 std::string(filled, '#'), std::string(width - filled, ' '), 100 * frac, t, o.time,
-                                 last.trapped_fraction, last.passed_fraction,
-                                 stepping_s > 0 ? static_cast<double>(engine.counters().fine_steps - fine_steps_at_start) / stepping_s : 0.0,
-                                 duration(rate > 0 ? static_cast<double>(total_steps - step) / rate : NAN));
-      }
+    if (bar.enabled()) {
+      // The ETA from the simulated-time rate since this invocation started (the cost per step
+      // grows as fines enter the bed and falls as they come to rest, so it is an estimate).
+      const double elapsed = std::chrono::duration<double>(clock::now() - t_start).count();
+      const double total = static_cast<double>(total_steps);
+      const double rate = elapsed > 0 ? static_cast<double>(step - start) / total / elapsed : 0.0;
+      const auto& last = recorder.series().back();
+      bar.update(static_cast<double>(step) / total, rate,
+                 fmt::format("t = {:.4g} / {:.4g} s  trapped {:.3f} passed {:.3f}  {:.3g} fine-steps/s", t, o.time,
+                             last.trapped_fraction, last.passed_fraction,
+                             stepping_s > 0 ? static_cast<double>(engine.counters().fine_steps - fine_steps_at_start) / stepping_s
+                                            : 0.0));
     }
   }
-  if (bar) std::cerr << "\n";
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
+  bar.finish();
   const std::uint64_t stepping_fine_steps = previous_fine_steps + (engine.counters().fine_steps - fine_steps_at_start);
   const double wall = previous_wall + stepping_s;
 
-  if (g_signal != 0) {
-    const int signo = g_signal;
+  if (interrupt.signal() != 0) {
+    const int signo = interrupt.signal();
     Checkpoint c;
     c.step = step;
     c.engine = engine.save_state();
