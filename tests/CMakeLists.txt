@@ -58,6 +58,7 @@ poresift_test_tier(validation
 )
 # The fines engine against dem::Simulation on the LIGGGHTS bed (test_percolation_vs_dem.cpp).
 target_compile_definitions(test_validation PRIVATE PORESIFT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_compile_definitions(test_validation PRIVATE PORESIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # the recipes in studies/beds
 # The throats against an independent numpy/scipy implementation (Debian's python3-scipy).
 if(PORESIFT_BUILD_APPS)
   add_test(NAME validation.throats_vs_scipy

@@ -8,11 +8,10 @@
 // packer's state while it grows; checkpoint.csv: the particles with velocities;
 // checkpoint_dem.txt: forces and tangential springs, io/dem_state.hpp; checkpoint_reference.csv:
 // the positions of the last static check) and the command exits with 128 + the signal number.
-// `--resume DIR/checkpoint.json` continues from it (same recipe; --particles and --seed are
-// taken from the checkpoint); the resumed run gives the bed of an uninterrupted one, bit for bit.
-#include <unistd.h>
-
-#include <atomic>
+// Running the same command again (same --out) continues from DIR/checkpoint.json, as does
+// `--resume DIR/checkpoint.json` (same recipe; --particles and --seed are taken from the
+// checkpoint); the resumed run gives the bed of an uninterrupted one, bit for bit. A finished run
+// removes its checkpoint files, so that the next run in that directory starts afresh.
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -38,9 +37,6 @@
 namespace poresift::cli {
 namespace {
 
-volatile std::sig_atomic_t g_signal = 0;
-extern "C" void on_bed_signal(int signo) { g_signal = signo; }
-
 struct BedOptions {
   std::string config;
   std::string out;
@@ -53,13 +49,6 @@ struct BedOptions {
   CLI::Option* particles_opt = nullptr;
   CLI::Option* seed_opt = nullptr;
 };
-
-std::string duration(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  if (s < 60) return fmt::format("{:.0f}s", s);
-  if (s < 3600) return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60));
-  return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
-}
 
 // ---- checkpoint files ----
 
@@ -152,7 +141,14 @@ void write_checkpoint(const std::filesystem::path& dir, const BedOptions& o, con
   io::write_file_atomically(dir / "checkpoint.json", j.dump() + "\n");
 }
 
-bed::ProtocolCheckpoint read_checkpoint(const std::string& path, const io::BedConfig& config) {
+bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::error_code ea, eb;
+  const auto ca = std::filesystem::weakly_canonical(a, ea), cb = std::filesystem::weakly_canonical(b, eb);
+  return !ea && !eb && ca == cb;
+}
+
+bed::ProtocolCheckpoint read_checkpoint(const std::string& path, const io::BedConfig& config,
+                                        const std::string& config_path) {
   std::ifstream in(path);
   if (!in) throw UsageError(fmt::format("--resume: cannot open '{}'", path));
   nlohmann::json j;
@@ -166,6 +162,11 @@ bed::ProtocolCheckpoint read_checkpoint(const std::string& path, const io::BedCo
   const std::string protocol = config.protocol == io::BedProtocol::settling ? "settling" : "compression";
   bed::ProtocolCheckpoint c;
   try {
+    // The checkpoint belongs to one recipe: continuing it with another would mix two beds.
+    if (!same_file(j.at("config").get<std::string>(), config_path))
+      throw UsageError(fmt::format("--resume: '{}' is a checkpoint of the recipe '{}', not of '{}' (remove it or choose "
+                                   "another --out)",
+                                   path, j.at("config").get<std::string>(), config_path));
     if (j.at("protocol").get<std::string>() != protocol)
       throw UsageError(fmt::format("--resume: the checkpoint is of a {} run, the recipe is {}",
                                    j.at("protocol").get<std::string>(), protocol));
@@ -256,9 +257,16 @@ int run(BedOptions& o) {
   } catch (const io::InputError& e) {
     throw UsageError(e.what());
   }
+  if (o.out.empty()) o.out = std::filesystem::path(o.config).stem().string() + "-bed";
+  // A checkpoint left in the output directory by an interrupted run: the same command continues it.
+  const std::filesystem::path left_checkpoint = std::filesystem::path(o.out) / "checkpoint.json";
+  if (o.resume.empty() && std::filesystem::is_regular_file(left_checkpoint)) {
+    o.resume = left_checkpoint.string();
+    if (!o.quiet) std::cerr << fmt::format("poresift bed: resuming from {}\n", o.resume);
+  }
   std::optional<bed::ProtocolCheckpoint> checkpoint;
   if (!o.resume.empty()) {
-    checkpoint = read_checkpoint(o.resume, config);
+    checkpoint = read_checkpoint(o.resume, config, o.config);
     if (o.particles_opt->count() > 0 && o.particles != checkpoint->n_particles)
       throw UsageError(fmt::format("--particles {} differs from the checkpoint's {}", o.particles, checkpoint->n_particles));
     if (o.seed_opt->count() > 0 && o.seed != checkpoint->seed)
@@ -281,40 +289,25 @@ int run(BedOptions& o) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(fmt::format("{} (after --particles/--seed)", e.what()));
   }
-  if (o.out.empty()) o.out = std::filesystem::path(o.config).stem().string() + "-bed";
   const std::filesystem::path dir = prepare_output_directory(o.out);
 
-  struct sigaction sa {};
-  sa.sa_handler = on_bed_signal;
-  sigemptyset(&sa.sa_mask);
-  struct sigaction old_int {}, old_term {};
-  g_signal = 0;
-  sigaction(SIGINT, &sa, &old_int);
-  sigaction(SIGTERM, &sa, &old_term);
-
-  const bool bar = !o.quiet && isatty(STDERR_FILENO);
+  InterruptGuard interrupt;
+  ProgressBar bar(o.quiet);
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  auto last_draw = t0;
+  double first_fraction = -1.0;  // where this call started (a resumed run starts part-way)
   const auto progress = [&](const bed::ProtocolProgress& p) {
-    if (bar) {
-      const auto now = clock::now();
-      if (now - last_draw > std::chrono::milliseconds(250)) {
-        last_draw = now;
-        const double elapsed = std::chrono::duration<double>(now - t0).count();
-        const double f = std::clamp(p.fraction, 0.0, 1.0);
-        const double eta = f > 0.01 ? elapsed * (1.0 - f) / f : std::nan("");
-        const int width = 24;
-        const int filled = static_cast<int>(f * width);
-        std::string state = std::isfinite(p.reduced_pressure)
-                                ? fmt::format("phi {:.4f} p {:.2g}", p.packing_fraction, p.reduced_pressure)
-                                : fmt::format("t {:.3g} s UFR {:.2g}", p.simulated_time_s, p.unbalanced_force_ratio);
-        std::cerr << fmt::format("\r[{}{}] {:5.1f}%  {}/{} {}  {}  ETA {}     ", std::string(filled, '#'),
-                                 std::string(width - filled, ' '), 100 * f, p.stage_index + 1, p.stage_count, p.stage, state,
-                                 duration(eta));
-      }
+    if (bar.enabled()) {
+      const double f = std::clamp(p.fraction, 0.0, 1.0);
+      if (first_fraction < 0) first_fraction = f;
+      const double elapsed = std::chrono::duration<double>(clock::now() - t0).count();
+      const double rate = elapsed > 0 && f > first_fraction ? (f - first_fraction) / elapsed : 0.0;
+      const std::string state = std::isfinite(p.reduced_pressure)
+                                    ? fmt::format("phi {:.4f} p {:.2g}", p.packing_fraction, p.reduced_pressure)
+                                    : fmt::format("t {:.3g} s UFR {:.2g}", p.simulated_time_s, p.unbalanced_force_ratio);
+      bar.update(f, rate, fmt::format("{}/{} {}  {}", p.stage_index + 1, p.stage_count, p.stage, state));
     }
-    return g_signal == 0;
+    return interrupt.signal() == 0;
   };
 
   bed::ProtocolResult result;
@@ -337,19 +330,20 @@ int run(BedOptions& o) {
     compression = bed::compress_bed(config.compression, progress, resume, packing ? &*packing : nullptr);
     result = compression->protocol;
   }
-  if (bar) std::cerr << "\n";
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
+  bar.finish();
 
   if (!result.completed) {
-    const int signo = g_signal != 0 ? g_signal : SIGINT;
+    const int signo = interrupt.signal() != 0 ? interrupt.signal() : SIGINT;
     write_checkpoint(dir, o, config, result.checkpoint);
-    std::cerr << fmt::format("poresift bed: interrupted by signal {} in stage {}; checkpoint written to {}; continue with: "
-                             "poresift bed --config {} --out {} --resume {}\n",
-                             signo, result.checkpoint.stage + 1, (dir / "checkpoint.json").string(), o.config, o.out,
+    std::cerr << fmt::format("poresift bed: interrupted by signal {} in stage {}; checkpoint written to {}; continue with "
+                             "the same command (or --resume {})\n",
+                             signo, result.checkpoint.stage + 1, (dir / "checkpoint.json").string(),
                              (dir / "checkpoint.json").string());
     return 128 + signo;
   }
+  // Done: the checkpoint is spent (the next run in this directory starts afresh).
+  for (const char* name : {"checkpoint.json", "checkpoint.csv", "checkpoint_dem.txt", "checkpoint_reference.csv"})
+    std::filesystem::remove(dir / name);
 
   const bed::BedSummary& s = result.summary;
   io::write_bed_csv(dir / "bed.csv", result.bed);

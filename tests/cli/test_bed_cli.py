@@ -137,32 +137,61 @@ class BedCli(unittest.TestCase):
         self.assertEqual(a, b)
         self.assertNotEqual(a, c)
 
-    def test_interrupt_then_resume_gives_the_same_bed(self):
-        base = ["bed", "--config", recipe("settled-w0.toml"), "--quiet", "--threads", "1"]
-        args = base + ["--particles", "600"]
-        code, _, err = run(*args, "--out", self.path("whole"))
+    def read(self, *parts):
+        with open(self.path(*parts)) as f:
+            return f.read()
+
+    def interrupt(self, args, out, signo, after_s):
+        """Starts `poresift *args --out out`, sends signo after after_s seconds; returns (code, stderr)."""
+        p = subprocess.Popen([EXE, *args, "--out", out], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(after_s)
+        p.send_signal(signo)
+        _, err = p.communicate(timeout=120)
+        return p.returncode, err
+
+    def check_interrupt_and_rerun(self, recipe_name, particles, signo, after_s):
+        """An uninterrupted run with 2 threads; the same run with 1 thread interrupted by signo and
+        then re-run with the very same command: the same bed.csv, byte for byte."""
+        args = ["bed", "--config", recipe(recipe_name), "--quiet", "--particles", str(particles)]
+        code, _, err = run(*args, "--threads", "2", "--out", self.path("whole"))
         self.assertEqual(code, 0, err)
         out = self.path("cut")
-        p = subprocess.Popen([EXE, *args, "--out", out], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        time.sleep(1.0)
-        p.send_signal(signal.SIGINT)
-        _, err = p.communicate(timeout=60)
-        if p.returncode == 0:
-            self.skipTest("the run finished within 1 s; nothing to interrupt")
-        self.assertEqual(p.returncode, 128 + signal.SIGINT, err)
-        self.assertIn("--resume", err)
-        checkpoint = os.path.join(out, "checkpoint.json")
-        self.assertTrue(os.path.isfile(checkpoint))
-        j = run_json(*args, "--out", out, "--resume", checkpoint)
+        one = args + ["--threads", "1"]
+        code, err = self.interrupt(one, out, signo, after_s)
+        # The run must still be going after after_s (it takes several times longer): an honest
+        # interruption, not a skipped test.
+        self.assertEqual(code, 128 + signo, err)
+        self.assertIn("checkpoint written", err)
+        self.assertTrue(os.path.isfile(os.path.join(out, "checkpoint.json")))
+        self.assertFalse(os.path.exists(os.path.join(out, "bed.csv")))
+        j = run_json(*one, "--out", out)  # the same command again
         self.assertTrue(j["resumed"])
-        self.assertEqual(j["n_particles"], 600)
-        with open(os.path.join(out, "bed.csv")) as f, open(self.path("whole", "bed.csv")) as g:
-            self.assertEqual(f.read(), g.read())
-        # The checkpoint fixes --particles.
-        code, _, err = run(*base, "--particles", "500", "--out", out, "--resume", checkpoint)
+        self.assertEqual(j["n_particles"], particles)
+        self.assertEqual(self.read("cut", "bed.csv"), self.read("whole", "bed.csv"))
+        # The finished run removed its checkpoint: a third run starts afresh (and gives the same bed).
+        self.assertFalse(os.path.exists(os.path.join(out, "checkpoint.json")))
+        j = run_json(*one, "--out", out)
+        self.assertFalse(j["resumed"])
+        self.assertEqual(self.read("cut", "bed.csv"), self.read("whole", "bed.csv"))
+        return args
+
+    def test_sigint_then_same_command_resumes_settling_same_bed_for_1_and_2_threads(self):
+        args = self.check_interrupt_and_rerun("settled-w0.toml", 1200, signal.SIGINT, 1.5)
+        # An explicit --resume is checked against the recipe and the flags.
+        out = self.path("cut2")
+        code, err = self.interrupt(args + ["--threads", "1"], out, signal.SIGINT, 1.5)
+        self.assertEqual(code, 128 + signal.SIGINT, err)
+        checkpoint = os.path.join(out, "checkpoint.json")
+        code, _, err = run(*args[:-2], "--particles", "500", "--out", out, "--resume", checkpoint)
         self.assertEqual(code, 2)
         self.assertIn("differs from the checkpoint", err)
+        code, _, err = run("bed", "--config", recipe("settled-w0.2.toml"), "--quiet", "--out", out)
+        self.assertEqual(code, 2)
+        self.assertIn("checkpoint of the recipe", err)
 
+    def test_sigterm_then_same_command_resumes_compression_same_bed_for_1_and_2_threads(self):
+        # Interrupted during the LS growth or the FIRE relaxation, whichever is running at 1 s.
+        self.check_interrupt_and_rerun("ls-E1e9-P1e3.toml", 1500, signal.SIGTERM, 1.0)
 
 if __name__ == "__main__":
     EXE = os.path.abspath(sys.argv.pop(1))

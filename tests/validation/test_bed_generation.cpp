@@ -1,12 +1,16 @@
 // Packed-bed generation end to end (bed/settling.hpp, bed/compression.hpp), on small beds:
 //  * a settled bed reaches a static state with mean overlap < 0.1 % D and a random-packing phi,
 //    the same bed for 1 and 2 threads, and an interrupted run resumes to a static bed;
+//  * two settling protocols (the recipes settled-w0.2 and settled-w0.2-protocol-b) give the same
+//    throat statistics, within the bed-to-bed variation of one protocol;
 //  * a compressed LS bed's sigma_zz from the contacts (Love-Weber) matches the servo's P, its
 //    mean overlap follows the Hertz force-balance estimate and the (P/E)^(2/3) scaling, FIRE and
 //    the dashpots reach the same state, and a target mean overlap is found.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <memory>
 #include <numbers>
 
@@ -14,6 +18,8 @@
 #include "poresift/bed/ls_growth.hpp"
 #include "poresift/bed/settling.hpp"
 #include "poresift/bed/statistics.hpp"
+#include "poresift/io/bed_config.hpp"
+#include "poresift/study/throat_study.hpp"
 
 using namespace poresift;
 
@@ -130,6 +136,76 @@ TEST(BedSettlingValidation, InterruptedRunResumesBitForBit) {
   const bed::ProtocolResult stopped = bed::settle_bed(o, [&](const bed::ProtocolProgress&) { return ++calls < 5; });
   o.seed = 99;
   EXPECT_THROW(bed::settle_bed(o, {}, &stopped.checkpoint), std::invalid_argument);
+}
+
+TEST(BedSettlingValidation, ThroatStatisticsDoNotDependOnTheProtocol) {
+  // The requirement: the soft-settle-then-stiffen protocol is a numerical device, so the
+  // bed it freezes, seen through its throats, must not depend on its parameters. Two shipped
+  // recipes, scaled to 1500 spheres: A = settled-w0.2 (settle at k_n = 1e4 N/m damped, stiffen to
+  // 2e5 with FIRE), B = settled-w0.2-protocol-b (5e3 damped, then 5e5 with FIRE). The yardstick is
+  // the variation between two beds of protocol A that differ only in their seed (A2), plus the
+  // binomial noise of P_p over the throats counted; a negative control (C: protocol A with
+  // friction 0.3 instead of 0.04, a change that does loosen the bed) must exceed it, so that the
+  // comparison can tell a different bed from the same one.
+  const auto load = [](const char* name) {
+    io::BedConfig c = io::read_bed_config(std::string(PORESIFT_SOURCE_DIR) + "/studies/beds/" + name);
+    io::set_particles(c, 1500);
+    c.settling.threads = 1;
+    return c.settling;
+  };
+  const bed::SettlingOptions a = load("settled-w0.2.toml");
+  const bed::SettlingOptions b = load("settled-w0.2-protocol-b.toml");
+  ASSERT_EQ(a.stages.size(), 2u);
+  ASSERT_EQ(b.stages.size(), 2u);
+  ASSERT_NE(a.stages[0].normal_stiffness_n_m, b.stages[0].normal_stiffness_n_m);
+  ASSERT_NE(a.stages[1].normal_stiffness_n_m, b.stages[1].normal_stiffness_n_m);
+  bed::SettlingOptions a2 = a;
+  a2.seed = 2;
+  bed::SettlingOptions c = a;
+  c.material.friction = 0.3;
+
+  struct Outcome {
+    bed::BedSummary summary;
+    study::ThroatStudy throats;
+  };
+  const auto make = [](const bed::SettlingOptions& o) {
+    const bed::ProtocolResult r = bed::settle_bed(o);
+    EXPECT_TRUE(r.completed);
+    return Outcome{r.summary, study::run_throat_study(r.bed)};
+  };
+  const Outcome A = make(a), B = make(b), A2 = make(a2), C = make(c);
+  for (const Outcome* x : {&A, &B}) {
+    EXPECT_LT(x->summary.mean_overlap_over_D, 1e-3);
+    EXPECT_LT(x->summary.max_overlap_over_D, 1e-3);
+  }
+  // The stiffer final spring of B leaves smaller overlaps: the overlaps are the protocol's, the
+  // throats (below) are the bed's.
+  EXPECT_LT(B.summary.mean_overlap_over_D, A.summary.mean_overlap_over_D);
+
+  const double n_throats = static_cast<double>(std::min(A.throats.analysis.throats.size(), B.throats.analysis.throats.size()));
+  ASSERT_GT(n_throats, 3000.0);
+  bool control_differs = false;
+  for (const double R : {6.0, 6.5, 7.0, 7.5, 8.0}) {
+    SCOPED_TRACE(R);
+    const double pa = A.throats.Pp_at(R), pb = B.throats.Pp_at(R);
+    const double p = 0.5 * (pa + pb);
+    const double binomial = std::sqrt(2.0 * p * (1.0 - p) / n_throats);
+    const double tolerance = std::max(2.0 * std::abs(pa - A2.throats.Pp_at(R)), 4.0 * binomial);
+    EXPECT_LE(std::abs(pa - pb), tolerance) << "P_p A " << pa << " B " << pb << " A2 " << A2.throats.Pp_at(R);
+    if (std::abs(pa - C.throats.Pp_at(R)) > tolerance) control_differs = true;
+  }
+  EXPECT_TRUE(control_differs) << "the comparison cannot tell a looser bed (mu = 0.3) from the same one";
+  // Where P_p reaches 0.999 and the bulk packing fraction, on the same yardstick.
+  EXPECT_LE(std::abs(A.throats.R_at_Pp_0999 - B.throats.R_at_Pp_0999),
+            std::max(2.0 * std::abs(A.throats.R_at_Pp_0999 - A2.throats.R_at_Pp_0999), 0.05));
+  EXPECT_LE(std::abs(A.summary.packing_fraction - B.summary.packing_fraction),
+            std::max(2.0 * std::abs(A.summary.packing_fraction - A2.summary.packing_fraction), 2e-3));
+  std::cout << "[protocols] phi A " << A.summary.packing_fraction << " B " << B.summary.packing_fraction << " A2 "
+            << A2.summary.packing_fraction << " C " << C.summary.packing_fraction << "; R(Pp=0.999) A "
+            << A.throats.R_at_Pp_0999 << " B " << B.throats.R_at_Pp_0999 << " A2 " << A2.throats.R_at_Pp_0999 << " C "
+            << C.throats.R_at_Pp_0999 << "; Pp(7) A " << A.throats.Pp_at(7.0) << " B " << B.throats.Pp_at(7.0) << " A2 "
+            << A2.throats.Pp_at(7.0) << " C " << C.throats.Pp_at(7.0) << "; mean overlap A " << A.summary.mean_overlap_over_D
+            << " B " << B.summary.mean_overlap_over_D << "\n";
 }
 
 TEST(BedCompressionValidation, StressFromContactsMatchesTheServo) {
