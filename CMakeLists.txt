@@ -46,6 +46,7 @@ add_library(poresift_core
   src/throats/passing.cpp
   src/study/paper_closed_forms.cpp
   src/study/throat_study.cpp
+  src/study/paper_plan.cpp
   src/percolation/bed_index.cpp
   src/percolation/fines_engine.cpp
   src/percolation/statistics.cpp
@@ -101,6 +102,7 @@ add_library(poresift_io
   src/io/dem_state.cpp
   src/io/report.cpp
   src/io/study_cache.cpp
+  src/io/paper_plan.cpp
   src/io/bed_config.cpp
 )
 add_library(poresift::io ALIAS poresift_io)

@@ -13,11 +13,11 @@ build: deps
 	cmake --preset release
 	cmake --build --preset release
 
-# The main job on its built-in default: the paper's closed-form thresholds beside ours, and
-# the three closed-form figures (Figs. 2, 8, 9) as CSV and PNG in $(DEMO_OUT)/.
+# The main job on its built-in default: the paper's closed-form numbers beside ours, then the
+# whole paper at reduced size (poresift reproduce --quick): figures and report in $(DEMO_OUT)/.
 demo: build
 	$(PORESIFT) threshold
-	$(PORESIFT) figure thresholds --out $(DEMO_OUT)
+	$(PORESIFT) reproduce --quick --out $(DEMO_OUT)
 
 test: build
 	ctest --preset release

@@ -28,6 +28,7 @@ poresift_test_tier(unit
   unit/test_bed_protocol.cpp
   unit/test_bed_config.cpp
   unit/test_percolation.cpp
+  unit/test_paper_plan.cpp
 )
 target_compile_definitions(test_unit PRIVATE PORESIFT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              PORESIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -71,6 +72,12 @@ if(PORESIFT_BUILD_APPS)
   add_test(NAME cli.contract
            COMMAND ${PORESIFT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py $<TARGET_FILE:poresift>)
   set_tests_properties(cli.contract PROPERTIES LABELS cli)
+endif()
+# `poresift reproduce --quick`: the whole paper at reduced size, interrupted, resumed, cached.
+if(PORESIFT_BUILD_APPS)
+  add_test(NAME cli.reproduce
+           COMMAND ${PORESIFT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_reproduce_cli.py $<TARGET_FILE:poresift>)
+  set_tests_properties(cli.reproduce PROPERTIES LABELS cli TIMEOUT 900)
 endif()
 # poresift percolate's contract, interruption and resumption, bad input.
 if(PORESIFT_BUILD_APPS)

@@ -13,6 +13,7 @@ add_executable(poresift
   cmd_percolate.cpp
   cmd_reproduce.cpp
   cmd_bed.cpp
+  job_pool.cpp
   plotting.cpp
 )
 target_link_libraries(poresift PRIVATE poresift::poresift poresift::io CLI11::CLI11 nlohmann_json::nlohmann_json
@@ -21,7 +22,10 @@ target_compile_definitions(poresift PRIVATE
   PORESIFT_VERSION="${PROJECT_VERSION}"
   PORESIFT_PYTHON="${PORESIFT_PYTHON}"
   PORESIFT_PLOT_DIR_SOURCE="${PROJECT_SOURCE_DIR}/plots"
-  PORESIFT_PLOT_DIR_INSTALL="${CMAKE_INSTALL_FULL_DATADIR}/poresift/plots")
+  PORESIFT_PLOT_DIR_INSTALL="${CMAKE_INSTALL_FULL_DATADIR}/poresift/plots"
+  PORESIFT_STUDIES_DIR_SOURCE="${PROJECT_SOURCE_DIR}/studies")
 install(TARGETS poresift RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/plots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/poresift/plots
         FILES_MATCHING PATTERN "*.py")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/studies/ DESTINATION ${CMAKE_INSTALL_DATADIR}/poresift/studies
+        FILES_MATCHING PATTERN "*.toml")

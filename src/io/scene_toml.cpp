@@ -12,39 +12,17 @@
 #include <toml++/toml.h>
 
 #include "poresift/io/bed_file.hpp"
+#include "toml_reader.hpp"
 
 namespace poresift::io {
 namespace {
 
-std::string join(std::initializer_list<std::string_view> items) {
-  std::string s;
-  for (auto it : items) s += (s.empty() ? "" : ", ") + std::string(it);
-  return s;
-}
-
-// Reads typed values out of toml++ tables, failing with the file, the line of the node, the
-// dotted key and what is allowed.
-class Reader {
+// The shared readers (toml_reader.hpp) and what scenes add: a table given as a node, required
+// positive numbers and choices with a default, and 3-vectors.
+class Reader : public detail::TomlReader {
  public:
-  explicit Reader(std::filesystem::path file) : file_(std::move(file)) {}
-
-  const std::filesystem::path& file() const noexcept { return file_; }
-
-  [[noreturn]] void fail(const toml::node* node, const std::string& key, const std::string& what) const {
-    const std::size_t line = node != nullptr ? node->source().begin.line : 0;
-    throw InputError(file_, line, key.empty() ? what : key + ": " + what);
-  }
-
-  // Refuses keys not in `allowed`, at the line of the unknown key.
-  void check_keys(const toml::table& t, const std::string& where, std::initializer_list<std::string_view> allowed) const {
-    for (auto&& [k, v] : t) {
-      if (std::find(allowed.begin(), allowed.end(), k.str()) != allowed.end()) continue;
-      const std::string name = where.empty() ? std::string(k.str()) : where + "." + std::string(k.str());
-      throw InputError(file_, k.source().begin.line != 0 ? k.source().begin.line : v.source().begin.line,
-                       fmt::format("unknown key '{}'; allowed {}: {}", name,
-                                   where.empty() ? "at the top level" : "in [" + where + "]", join(allowed)));
-    }
-  }
+  using detail::TomlReader::TomlReader;
+  using detail::TomlReader::table;
 
   const toml::table& table(const toml::node& n, const std::string& key) const {
     const auto* t = n.as_table();
@@ -52,77 +30,31 @@ class Reader {
     return *t;
   }
 
-  std::optional<double> number(const toml::table& t, const std::string& where, std::string_view key) const {
-    const toml::node* n = t.get(key);
-    if (n == nullptr) return std::nullopt;
-    const auto v = n->is_number() ? n->value<double>() : std::nullopt;
-    if (!v || !std::isfinite(*v)) fail(n, dotted(where, key), "must be a finite number");
-    return v;
-  }
-  double required_number(const toml::table& t, const std::string& where, std::string_view key) const {
-    const auto v = number(t, where, key);
-    if (!v) missing(t, where, key);
-    return *v;
-  }
   double positive(const toml::table& t, const std::string& where, std::string_view key) const {
     const double v = required_number(t, where, key);
-    if (!(v > 0.0)) fail(t.get(key), dotted(where, key), fmt::format("must be > 0 (got {:g})", v));
+    if (!(v > 0.0)) fail(t.get(key), detail::dotted(where, key), fmt::format("must be > 0 (got {:g})", v));
     return v;
   }
 
-  std::optional<std::int64_t> integer(const toml::table& t, const std::string& where, std::string_view key,
-                                      std::int64_t min) const {
-    const toml::node* n = t.get(key);
-    if (n == nullptr) return std::nullopt;
-    const auto* i = n->as_integer();
-    if (i == nullptr) fail(n, dotted(where, key), fmt::format("must be an integer >= {}", min));
-    if (i->get() < min) fail(n, dotted(where, key), fmt::format("must be an integer >= {} (got {})", min, i->get()));
-    return i->get();
-  }
-
-  std::optional<std::string> string(const toml::table& t, const std::string& where, std::string_view key) const {
-    const toml::node* n = t.get(key);
-    if (n == nullptr) return std::nullopt;
-    const auto* s = n->as_string();
-    if (s == nullptr) fail(n, dotted(where, key), "must be a string");
-    return s->get();
-  }
-  std::string required_string(const toml::table& t, const std::string& where, std::string_view key) const {
-    auto s = string(t, where, key);
-    if (!s) missing(t, where, key);
-    return *s;
-  }
-  // One of `allowed`; returns its index.
+  // One of `allowed`; returns its index (the fallback when absent, else it is required).
   std::size_t choice(const toml::table& t, const std::string& where, std::string_view key,
                      std::initializer_list<std::string_view> allowed, std::optional<std::size_t> fallback) const {
-    const auto s = string(t, where, key);
-    if (!s) {
+    if (t.get(key) == nullptr) {
       if (fallback) return *fallback;
       missing(t, where, key);
     }
-    const auto it = std::find(allowed.begin(), allowed.end(), *s);
-    if (it == allowed.end())
-      fail(t.get(key), dotted(where, key), fmt::format("'{}' is not allowed; allowed: {}", *s, join(allowed)));
-    return static_cast<std::size_t>(it - allowed.begin());
-  }
-
-  std::optional<bool> boolean(const toml::table& t, const std::string& where, std::string_view key) const {
-    const toml::node* n = t.get(key);
-    if (n == nullptr) return std::nullopt;
-    const auto* b = n->as_boolean();
-    if (b == nullptr) fail(n, dotted(where, key), "must be true or false");
-    return b->get();
+    return *detail::TomlReader::choice(t, where, key, allowed);
   }
 
   std::optional<Vec3> vec3(const toml::table& t, const std::string& where, std::string_view key) const {
     const toml::node* n = t.get(key);
     if (n == nullptr) return std::nullopt;
     const auto* a = n->as_array();
-    if (a == nullptr || a->size() != 3) fail(n, dotted(where, key), "must be an array of 3 finite numbers [x, y, z]");
+    if (a == nullptr || a->size() != 3) fail(n, detail::dotted(where, key), "must be an array of 3 finite numbers [x, y, z]");
     double c[3];
     for (std::size_t i = 0; i < 3; ++i) {
       const auto v = (*a)[i].is_number() ? (*a)[i].value<double>() : std::nullopt;
-      if (!v || !std::isfinite(*v)) fail(n, dotted(where, key), "must be an array of 3 finite numbers [x, y, z]");
+      if (!v || !std::isfinite(*v)) fail(n, detail::dotted(where, key), "must be an array of 3 finite numbers [x, y, z]");
       c[i] = *v;
     }
     return Vec3{c[0], c[1], c[2]};
@@ -132,17 +64,6 @@ class Reader {
     if (!v) missing(t, where, key);
     return *v;
   }
-
-  [[noreturn]] void missing(const toml::table& t, const std::string& where, std::string_view key) const {
-    fail(&t, dotted(where, key), where.empty() ? "required key missing" : "required key missing in [" + where + "]");
-  }
-
-  static std::string dotted(const std::string& where, std::string_view key) {
-    return where.empty() ? std::string(key) : where + "." + std::string(key);
-  }
-
- private:
-  std::filesystem::path file_;
 };
 
 // Finds spheres overlapping a candidate: a uniform grid over the box (cells at least one
@@ -229,7 +150,7 @@ std::uint32_t lookup(const Reader& rd, const toml::table& t, const std::string& 
   if (it == names.end()) {
     std::string list;
     for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-    rd.fail(t.get(key), Reader::dotted(where, key), fmt::format("no {} named '{}'; defined: {}", kind, *s, list));
+    rd.fail(t.get(key), detail::dotted(where, key), fmt::format("no {} named '{}'; defined: {}", kind, *s, list));
   }
   return static_cast<std::uint32_t>(it - names.begin());
 }
@@ -327,7 +248,7 @@ void read_walls(const Reader& rd, const toml::table& root, SceneConfig& s, const
     const std::size_t motion = rd.choice(t, where, "motion", {"fixed", "velocity", "servo"}, 0);
     const auto forbid = [&](std::initializer_list<std::string_view> keys, std::string_view why) {
       for (auto k : keys)
-        if (t.get(k) != nullptr) rd.fail(t.get(k), Reader::dotted(where, k), std::string(why));
+        if (t.get(k) != nullptr) rd.fail(t.get(k), detail::dotted(where, k), std::string(why));
     };
     if (motion == 0) {
       w.motion = dem::WallMotion::fixed;
@@ -371,7 +292,7 @@ void check_inside(const Reader& rd, const toml::table& t, const std::string& whe
   for (int a = 0; a < 3; ++a) {
     const double x = bed::coordinate(p, a);
     if (!box.periodic[a] && !(x >= bed::coordinate(box.lo, a) && x <= bed::coordinate(box.hi, a)))
-      rd.fail(t.get(key), Reader::dotted(where, key),
+      rd.fail(t.get(key), detail::dotted(where, key),
               fmt::format("lies outside the box on the bounded axis {} ({:g} not in [{:g}, {:g}])", "xyz"[a], x,
                           bed::coordinate(box.lo, a), bed::coordinate(box.hi, a)));
   }
@@ -520,7 +441,7 @@ void read_simulation(const Reader& rd, const toml::table& root, SceneConfig& s) 
     if (t.get("k_t") != nullptr) c.linear_tangential_stiffness_n_m = rd.positive(t, w, "k_t");
   } else {
     for (auto k : {"k_n", "k_t"})
-      if (t.get(k) != nullptr) rd.fail(t.get(k), Reader::dotted(w, k), "only for contact_model = \"linear\"");
+      if (t.get(k) != nullptr) rd.fail(t.get(k), detail::dotted(w, k), "only for contact_model = \"linear\"");
   }
   c.scheme = rd.choice(t, w, "tangential_scheme", {"synchronized", "standard"}, 0) == 0
                  ? contact::TangentialScheme::synchronized
@@ -545,14 +466,14 @@ void read_output(const Reader& rd, const toml::table& root, SceneConfig& s) {
   if (const toml::node* q = t.get("timeseries")) {
     const auto* a = q->as_array();
     const std::initializer_list<std::string_view> allowed{"time", "kinetic_energy", "contacts", "overlap", "walls", "stress"};
-    if (a == nullptr) rd.fail(q, "output.timeseries", "must be an array of names; allowed: " + join(allowed));
+    if (a == nullptr) rd.fail(q, "output.timeseries", "must be an array of names; allowed: " + detail::join_allowed(allowed));
     s.output.timeseries.clear();
     for (const auto& e : *a) {
       const auto* name = e.as_string();
       const auto it = name == nullptr ? allowed.end() : std::find(allowed.begin(), allowed.end(), name->get());
       if (it == allowed.end())
         rd.fail(&e, "output.timeseries", fmt::format("{} is not a quantity; allowed: {}",
-                                                     name ? "'" + name->get() + "'" : std::string("a non-string"), join(allowed)));
+                                                     name ? "'" + name->get() + "'" : std::string("a non-string"), detail::join_allowed(allowed)));
       s.output.timeseries.push_back(static_cast<SeriesQuantity>(it - allowed.begin()));
     }
   }

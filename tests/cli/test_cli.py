@@ -276,26 +276,6 @@ track = [0, 74]
 """
 
 
-class Reproduce(unittest.TestCase):
-    def test_report_files_and_totals(self):
-        with tempfile.TemporaryDirectory() as d:
-            out = os.path.join(d, "rep")
-            j = run_json("reproduce", "--quick", "--out", out, "--quiet")
-            for key in ("numbers_agree", "numbers_differ", "claims_hold", "claims_fail", "sections", "report"):
-                self.assertIn(key, j)
-            for name in ("report.md", "report.html", "report.json", "thresholds/fig02_rt_vs_w.png"):
-                self.assertGreater(os.path.getsize(os.path.join(out, name)), 0, name)
-            with open(os.path.join(out, "report.json")) as f:
-                rep = json.load(f)
-            self.assertEqual(rep["totals"]["numbers_agree"], j["numbers_agree"])
-            self.assertEqual(rep["totals"]["claims_fail"], 0)
-            ids = [s["id"] for s in rep["sections"]]
-            for fig in ("fig02", "fig08", "fig09"):
-                self.assertIn(fig, ids)
-            with open(os.path.join(out, "report.html")) as f:
-                self.assertIn("data:image/png;base64,", f.read())
-
-
 class Dem(unittest.TestCase):
     def scene(self, d, text=TINY_SCENE):
         path = os.path.join(d, "scene.toml")
