@@ -10,55 +10,20 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "toml_reader.hpp"
+
 namespace poresift::io {
 namespace {
 
-std::string join(std::initializer_list<std::string_view> items) {
-  std::string s;
-  for (auto it : items) s += (s.empty() ? "" : ", ") + std::string(it);
-  return s;
-}
-
-std::string dotted(const std::string& where, std::string_view key) {
-  return where.empty() ? std::string(key) : where + "." + std::string(key);
-}
-
-// Typed values out of toml++ tables, failing with the file, the node's line, the dotted key and
-// what is allowed (the conventions of scene_toml.cpp).
-class Reader {
+// The shared typed reader (toml_reader.hpp: file, line, dotted key and what is allowed in every
+// message) plus what the bed recipes need on top: intervals open at either end, written straight
+// into the option they set.
+class Reader : public detail::TomlReader {
  public:
-  explicit Reader(std::filesystem::path file) : file_(std::move(file)) {}
+  using detail::TomlReader::TomlReader;
 
-  [[noreturn]] void fail(const toml::node* node, const std::string& key, const std::string& what) const {
-    const std::size_t line = node != nullptr ? node->source().begin.line : 0;
-    throw InputError(file_, line, key.empty() ? what : key + ": " + what);
-  }
-
-  void check_keys(const toml::table& t, const std::string& where, std::initializer_list<std::string_view> allowed) const {
-    for (auto&& [k, v] : t) {
-      if (std::find(allowed.begin(), allowed.end(), k.str()) != allowed.end()) continue;
-      throw InputError(file_, k.source().begin.line != 0 ? k.source().begin.line : v.source().begin.line,
-                       fmt::format("unknown key '{}'; allowed {}: {}", dotted(where, k.str()),
-                                   where.empty() ? "at the top level" : "in [" + where + "]", join(allowed)));
-    }
-  }
-
-  const toml::table* table(const toml::table& parent, const std::string& where, std::string_view key) const {
-    const toml::node* n = parent.get(key);
-    if (n == nullptr) return nullptr;
-    const auto* t = n->as_table();
-    if (t == nullptr) fail(n, dotted(where, key), "must be a table");
-    return t;
-  }
-
-  std::optional<double> number(const toml::table& t, const std::string& where, std::string_view key) const {
-    const toml::node* n = t.get(key);
-    if (n == nullptr) return std::nullopt;
-    const auto v = n->is_number() ? n->value<double>() : std::nullopt;
-    if (!v || !std::isfinite(*v)) fail(n, dotted(where, key), "must be a finite number");
-    return v;
-  }
-  // A number in an interval; lo_open / hi_open exclude the end (hi = inf: no upper bound).
+  // A number in an interval; lo_open / hi_open exclude the end (hi = inf: no upper bound). Absent:
+  // `out` keeps its default.
   void number_in(const toml::table& t, const std::string& where, std::string_view key, double& out, double lo, double hi,
                  bool lo_open, bool hi_open) const {
     const auto v = number(t, where, key);
@@ -67,48 +32,13 @@ class Reader {
     if (!ok) {
       const std::string interval = std::isinf(hi) ? fmt::format("{} {:g}", lo_open ? ">" : ">=", lo)
                                                   : fmt::format("in {}{:g}, {:g}{}", lo_open ? '(' : '[', lo, hi, hi_open ? ')' : ']');
-      fail(t.get(key), dotted(where, key), fmt::format("must be {} (got {:g})", interval, *v));
+      fail(t.get(key), detail::dotted(where, key), fmt::format("must be {} (got {:g})", interval, *v));
     }
     out = *v;
   }
   void positive(const toml::table& t, const std::string& where, std::string_view key, double& out) const {
     number_in(t, where, key, out, 0.0, INFINITY, true, false);
   }
-
-  std::optional<std::int64_t> integer(const toml::table& t, const std::string& where, std::string_view key,
-                                      std::int64_t min) const {
-    const toml::node* n = t.get(key);
-    if (n == nullptr) return std::nullopt;
-    const auto* i = n->as_integer();
-    if (i == nullptr) fail(n, dotted(where, key), fmt::format("must be an integer >= {}", min));
-    if (i->get() < min) fail(n, dotted(where, key), fmt::format("must be an integer >= {} (got {})", min, i->get()));
-    return i->get();
-  }
-
-  std::optional<bool> boolean(const toml::table& t, const std::string& where, std::string_view key) const {
-    const toml::node* n = t.get(key);
-    if (n == nullptr) return std::nullopt;
-    const auto* b = n->as_boolean();
-    if (b == nullptr) fail(n, dotted(where, key), "must be true or false");
-    return b->get();
-  }
-
-  // One of `allowed` (index), or nullopt when absent.
-  std::optional<std::size_t> choice(const toml::table& t, const std::string& where, std::string_view key,
-                                    std::initializer_list<std::string_view> allowed) const {
-    const toml::node* n = t.get(key);
-    if (n == nullptr) return std::nullopt;
-    const auto* s = n->as_string();
-    if (s == nullptr) fail(n, dotted(where, key), "must be a string; allowed: " + join(allowed));
-    const auto it = std::find(allowed.begin(), allowed.end(), s->get());
-    if (it == allowed.end()) fail(n, dotted(where, key), fmt::format("'{}' is not allowed; allowed: {}", s->get(), join(allowed)));
-    return static_cast<std::size_t>(it - allowed.begin());
-  }
-
-  const std::filesystem::path& file() const noexcept { return file_; }
-
- private:
-  std::filesystem::path file_;
 };
 
 void read_distribution(const Reader& rd, const toml::table& root, bed::SizeDistribution& d) {
