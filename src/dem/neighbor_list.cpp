@@ -61,8 +61,7 @@ void NeighborList::build(const bed::Box& box, std::span<const Vec3> position_m, 
     find_pairs_by_size_class(box, position_m, radius_m, r_max, keep);
     sort_pairs();
   }
-  for (const std::uint32_t i : pair_i_) ++head_[i + 1];
-  for (std::size_t i = 0; i < n; ++i) head_[i + 1] += head_[i];
+  index_pairs(n);
 
   // History: merge the (i, j)-sorted old and new rows of each particle.
   history_.assign(pair_j_.size(), Vec3{});
@@ -77,18 +76,51 @@ void NeighborList::build(const bed::Box& box, std::span<const Vec3> position_m, 
     }
   }
 
-  // Reverse index: for each p the pairs (i < p, p), in increasing k (a counting sort by j that
-  // visits k in order keeps each row sorted).
+  built_at_.assign(position_m.begin(), position_m.end());
+  ++builds_;
+}
+
+// head_ from the (i, j)-sorted pair_i_, and the reverse index: for each p the pairs (i < p, p),
+// in increasing k (a counting sort by j that visits k in order keeps each row sorted).
+void NeighborList::index_pairs(std::size_t n) {
+  head_.assign(n + 1, 0);
+  for (const std::uint32_t i : pair_i_) ++head_[i + 1];
+  for (std::size_t i = 0; i < n; ++i) head_[i + 1] += head_[i];
   reverse_head_.assign(n + 1, 0);
   for (const std::uint32_t j : pair_j_) ++reverse_head_[j + 1];
   for (std::size_t p = 0; p < n; ++p) reverse_head_[p + 1] += reverse_head_[p];
   reverse_pairs_.resize(pair_j_.size());
-  old_head_.assign(reverse_head_.begin(), reverse_head_.end() - 1);  // reused as fill pointers
-  for (std::size_t k = 0; k < pair_j_.size(); ++k) reverse_pairs_[old_head_[pair_j_[k]]++] = static_cast<std::uint32_t>(k);
-  old_head_.clear();
+  std::vector<std::uint32_t> fill(reverse_head_.begin(), reverse_head_.end() - 1);
+  for (std::size_t k = 0; k < pair_j_.size(); ++k) reverse_pairs_[fill[pair_j_[k]]++] = static_cast<std::uint32_t>(k);
+}
 
-  built_at_.assign(position_m.begin(), position_m.end());
-  ++builds_;
+void NeighborList::relabel(std::span<const std::uint32_t> new_index) {
+  const std::size_t n = particle_count();
+  if (new_index.size() != n) throw std::invalid_argument("NeighborList::relabel: the renaming has the wrong length");
+  // Sort (new i, new j) keys carrying the old pair index, then gather.
+  std::vector<std::uint64_t> key(pair_i_.size());
+  std::vector<std::uint32_t> from(pair_i_.size());
+  for (std::size_t k = 0; k < key.size(); ++k) {
+    const std::uint32_t a = new_index[pair_i_[k]], b = new_index[pair_j_[k]];
+    key[k] = (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b);
+    from[k] = static_cast<std::uint32_t>(k);
+  }
+  std::sort(from.begin(), from.end(), [&](std::uint32_t p, std::uint32_t q) { return key[p] < key[q]; });
+  old_history_.resize(history_.size());
+  for (std::size_t k = 0; k < from.size(); ++k) {
+    const std::uint32_t o = from[k];
+    const bool swapped = new_index[pair_i_[o]] > new_index[pair_j_[o]];
+    old_history_[k] = swapped ? -history_[o] : history_[o];
+  }
+  history_.swap(old_history_);
+  for (std::size_t k = 0; k < from.size(); ++k) {
+    pair_i_[k] = static_cast<std::uint32_t>(key[from[k]] >> 32);
+    pair_j_[k] = static_cast<std::uint32_t>(key[from[k]] & 0xffffffffu);
+  }
+  index_pairs(n);
+  std::vector<Vec3> at(built_at_.size());
+  for (std::size_t p = 0; p < built_at_.size(); ++p) at[new_index[p]] = built_at_[p];
+  built_at_.swap(at);
 }
 
 // A single grid has cells as wide as the largest spheres' cutoff; with spheres 50 times smaller

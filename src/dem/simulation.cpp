@@ -6,6 +6,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -74,6 +75,20 @@ double guard_fraction(const SimulationConfig& c) noexcept {
 }
 
 [[noreturn]] void refuse(const std::string& what) { throw std::invalid_argument("dem::Simulation: " + what); }
+
+// v[a] = old v[from[a]].
+template <class T>
+void gather_into(std::vector<T>& v, const std::vector<std::uint32_t>& from) {
+  const std::vector<T> old = v;
+  for (std::size_t a = 0; a < from.size(); ++a) v[a] = old[from[a]];
+}
+// The same for per-(particle, wall) slots p * walls + w.
+template <class T>
+void gather_slots(std::vector<T>& v, const std::vector<std::uint32_t>& from, std::size_t walls) {
+  const std::vector<T> old = v;
+  for (std::size_t a = 0; a < from.size(); ++a)
+    for (std::size_t w = 0; w < walls; ++w) v[a * walls + w] = old[from[a] * walls + w];
+}
 
 }  // namespace
 
@@ -225,6 +240,162 @@ void Simulation::validate_and_prepare() {
   accumulated_force_.assign(n, Vec3{});
   accumulated_torque_.assign(n, Vec3{});
   planes_.resize(walls_.size());
+
+  // The given order, kept for particles(); then the spatial order.
+  user_ = particles_;
+  order_.resize(n);
+  std::iota(order_.begin(), order_.end(), 0u);
+  rank_ = order_;
+  sorting_ = config_.spatial_sort_period_steps > 0 && !mobile_.empty() &&
+             mobile_.size() >= config_.spatial_sort_min_particles;
+  if (sorting_) apply_order(spatial_order());
+}
+
+// ---- internal order ----
+
+std::vector<std::uint32_t> Simulation::spatial_order() const {
+  const std::size_t n = particles_.size();
+  const auto& x = particles_.position_m;
+  // Cells one cutoff wide over the moving particles' extent (the box on periodic axes).
+  double r_max = 0.0;
+  for (const double r : particles_.radius_m) r_max = std::max(r_max, r);
+  const double cell_m = 2.0 * r_max + config_.skin_m;
+  double lo[3], len[3];
+  std::uint64_t cells[3];
+  for (int a = 0; a < 3; ++a) {
+    const auto s = static_cast<std::size_t>(a);
+    if (box_.periodic[s]) {
+      lo[s] = bed::coordinate(box_.lo, a);
+      len[s] = box_.length(a);
+    } else {
+      double mn = kInf, mx = -kInf;
+      for (const std::uint32_t p : mobile_) {
+        mn = std::min(mn, bed::coordinate(x[p], a));
+        mx = std::max(mx, bed::coordinate(x[p], a));
+      }
+      lo[s] = mn;
+      len[s] = mx - mn;
+    }
+    // At most 2^20 cells per axis: the key fits 64 bits.
+    cells[s] = static_cast<std::uint64_t>(std::clamp(std::floor(len[s] / cell_m), 1.0, 1048576.0));
+  }
+  // The longest extent varies slowest, so that a thread's contiguous share is a slab across it.
+  int axis[3] = {0, 1, 2};
+  std::sort(axis, axis + 3, [&](int a, int b) { return len[a] != len[b] ? len[a] > len[b] : a > b; });
+  const auto cell_of = [&](const Vec3& p, int a) -> std::uint64_t {
+    const auto s = static_cast<std::size_t>(a);
+    if (!(len[s] > 0.0)) return 0;
+    const double c = std::floor((bed::coordinate(p, a) - lo[s]) / len[s] * static_cast<double>(cells[s]));
+    return static_cast<std::uint64_t>(std::clamp(c, 0.0, static_cast<double>(cells[s] - 1)));
+  };
+  struct Keyed {
+    std::uint64_t key;
+    std::uint32_t particle;  // given index: ties, and the result
+  };
+  std::vector<Keyed> moving;
+  moving.reserve(mobile_.size());
+  for (const std::uint32_t p : mobile_) {
+    const std::uint64_t key =
+        (cell_of(x[p], axis[0]) * cells[axis[1]] + cell_of(x[p], axis[1])) * cells[axis[2]] + cell_of(x[p], axis[2]);
+    moving.push_back({key, order_[p]});
+  }
+  std::sort(moving.begin(), moving.end(),
+            [](const Keyed& a, const Keyed& b) { return a.key != b.key ? a.key < b.key : a.particle < b.particle; });
+  std::vector<std::uint32_t> order;
+  order.reserve(n);
+  for (std::uint32_t u = 0; u < n; ++u)
+    if (particles_.frozen(rank_[u])) order.push_back(u);  // frozen first, in the given order
+  for (const Keyed& k : moving) order.push_back(k.particle);
+  return order;
+}
+
+void Simulation::apply_order(const std::vector<std::uint32_t>& order) {
+  const std::size_t n = particles_.size();
+  // from[a]: the current slot of what goes to slot a; to: its inverse (the neighbour list's renaming).
+  std::vector<std::uint32_t> from(n), to(n);
+  for (std::size_t a = 0; a < n; ++a) {
+    from[a] = rank_[order[a]];
+    to[from[a]] = static_cast<std::uint32_t>(a);
+  }
+  Particles& p = particles_;
+  gather_into(p.position_m, from);
+  gather_into(p.velocity_m_s, from);
+  gather_into(p.angular_velocity_rad_s, from);
+  gather_into(p.force_n, from);
+  gather_into(p.torque_n_m, from);
+  gather_into(p.radius_m, from);
+  gather_into(p.mass_kg, from);
+  gather_into(p.inertia_kg_m2, from);
+  gather_into(p.material, from);
+  gather_into(p.group, from);
+  gather_into(contact_mass_, from);
+  gather_into(inv_mass_, from);
+  gather_into(inv_inertia_, from);
+  gather_slots(wall_history_, from, walls_.size());
+  gather_slots(wall_force_on_particle_, from, walls_.size());
+  gather_slots(wall_touching_, from, walls_.size());
+  neighbors_.relabel(to);
+  order_ = order;
+  permuted_ = false;
+  for (std::size_t a = 0; a < n; ++a) {
+    rank_[order_[a]] = static_cast<std::uint32_t>(a);
+    permuted_ = permuted_ || order_[a] != a;
+  }
+  mobile_.clear();
+  for (std::size_t a = 0; a < n; ++a)
+    if (!p.frozen(a)) mobile_.push_back(static_cast<std::uint32_t>(a));
+  resize_pair_arrays();
+  user_stale_ = true;
+  user_neighbors_stale_ = true;
+}
+
+const Particles& Simulation::particles() const noexcept {
+  if (!permuted_) return particles_;
+  if (user_stale_) {
+    for (std::size_t a = 0; a < order_.size(); ++a) {
+      const std::uint32_t u = order_[a];
+      user_.position_m[u] = particles_.position_m[a];
+      user_.velocity_m_s[u] = particles_.velocity_m_s[a];
+      user_.angular_velocity_rad_s[u] = particles_.angular_velocity_rad_s[a];
+      user_.force_n[u] = particles_.force_n[a];
+      user_.torque_n_m[u] = particles_.torque_n_m[a];
+    }
+    user_stale_ = false;
+  }
+  return user_;
+}
+
+std::span<Vec3> Simulation::velocities_m_s() noexcept {
+  if (!permuted_) return particles_.velocity_m_s;
+  particles();
+  user_velocities_written_ = true;
+  return user_.velocity_m_s;
+}
+
+std::span<Vec3> Simulation::angular_velocities_rad_s() noexcept {
+  if (!permuted_) return particles_.angular_velocity_rad_s;
+  particles();
+  user_velocities_written_ = true;
+  return user_.angular_velocity_rad_s;
+}
+
+void Simulation::take_user_velocities() {
+  if (!user_velocities_written_) return;
+  for (std::size_t a = 0; a < order_.size(); ++a) {
+    particles_.velocity_m_s[a] = user_.velocity_m_s[order_[a]];
+    particles_.angular_velocity_rad_s[a] = user_.angular_velocity_rad_s[order_[a]];
+  }
+  user_velocities_written_ = false;
+}
+
+const NeighborList& Simulation::neighbor_list() const {
+  if (!permuted_) return neighbors_;
+  if (user_neighbors_stale_) {
+    user_neighbors_ = neighbors_;
+    user_neighbors_.relabel(order_);
+    user_neighbors_stale_ = false;
+  }
+  return user_neighbors_;
 }
 
 int Simulation::threads() const noexcept { return config_.threads > 0 ? config_.threads : omp_get_max_threads(); }
@@ -301,6 +472,9 @@ void Simulation::between_drift_and_forces() {
   for (Wall& wall : walls_) wall.position_m += dt * wall.velocity_m_s;
   double max_d2 = 0.0;
   for (const ThreadSlot& s : slots_) max_d2 = std::max(max_d2, s.max_displacement2_m2);
+  // The spatial sort on its schedule (a function of the step count, so a resumed run sorts where
+  // an uninterrupted one does).
+  if (sorting_ && step_ % config_.spatial_sort_period_steps == 0) apply_order(spatial_order());
   // The half-skin rule (neighbor_list.hpp), strictly more than skin/2.
   if (max_d2 > neighbors_.rebuild_distance2()) {
     neighbors_.build(box_, particles_.position_m, particles_.radius_m, particles_.group, particles_.groups);
@@ -621,6 +795,9 @@ void Simulation::step() {
   // machine), which a few hundred particles do not repay. Results do not depend on it.
   const int team = mobile_.size() >= kMinParallelParticles ? threads() : 1;
   reset_thread_slots(team);
+  take_user_velocities();
+  user_stale_ = true;
+  user_neighbors_stale_ = true;
   ++step_;
   std::exception_ptr failure;
 #pragma omp parallel num_threads(team)
@@ -678,7 +855,7 @@ void Simulation::check_energy() {
   const double ke = kinetic_energy().total();
   const double limit = config_.blowup_energy_factor * window_reference_j_;
   if (ke > limit) {
-    std::size_t fastest = 0;
+    std::size_t fastest = 0;  // internal slot
     double v2 = -1.0;
     for (const std::uint32_t p : mobile_) {
       const double s2 = norm2(particles_.velocity_m_s[p]);
@@ -691,7 +868,7 @@ void Simulation::check_energy() {
     s.precision(6);
     s << "dem::Simulation blew up at step " << step_ << " (t = " << time_s() << " s): kinetic energy " << ke
       << " J exceeds " << config_.blowup_energy_factor << " x the reference " << window_reference_j_ << " J of "
-      << config_.blowup_window_steps << " steps before; fastest particle " << fastest << " at |v| = " << std::sqrt(v2)
+      << config_.blowup_window_steps << " steps before; fastest particle " << order_[fastest] << " at |v| = " << std::sqrt(v2)
       << " m/s, position " << format_vec(particles_.position_m[fastest]) << ". The time step " << config_.dt_s
       << " s is probably too large (largest safe value "
       << largest_safe_time_step(time_report_, guard_fraction(config_), config_.model == ContactModel::linear) << " s).";
@@ -703,7 +880,7 @@ void Simulation::check_energy() {
 void Simulation::throw_non_finite(std::size_t p) const {
   std::ostringstream s;
   s.precision(6);
-  s << "dem::Simulation blew up at step " << step_ << " (t = " << time_s() << " s): particle " << p
+  s << "dem::Simulation blew up at step " << step_ << " (t = " << time_s() << " s): particle " << order_[p]
     << " has a non-finite state: position " << format_vec(particles_.position_m[p]) << ", velocity "
     << format_vec(particles_.velocity_m_s[p]) << ", angular velocity " << format_vec(particles_.angular_velocity_rad_s[p])
     << ", force " << format_vec(particles_.force_n[p]) << ". The time step " << config_.dt_s
@@ -725,22 +902,25 @@ void Simulation::set_servo_target_pressure(std::size_t wall, double pressure_pa)
 DynamicState Simulation::dynamic_state() const {
   DynamicState st;
   st.step = step_;
-  st.force_n = particles_.force_n;
-  st.torque_n_m = particles_.torque_n_m;
-  const auto pi = neighbors_.first();
-  const auto pj = neighbors_.neighbors();
-  const auto hist = neighbors_.history();
-  for (std::size_t k = 0; k < neighbors_.pair_count(); ++k)
+  const Particles& given = particles();
+  st.force_n = given.force_n;
+  st.torque_n_m = given.torque_n_m;
+  const NeighborList& nl = neighbor_list();
+  const auto pi = nl.first();
+  const auto pj = nl.neighbors();
+  const auto hist = nl.history();
+  for (std::size_t k = 0; k < nl.pair_count(); ++k)
     if (!(hist[k] == Vec3{})) st.pair_histories.push_back({pi[k], pj[k], hist[k]});
   const std::size_t nw = walls_.size();
-  for (std::size_t slot = 0; slot < wall_history_.size(); ++slot)
-    if (!(wall_history_[slot] == Vec3{}))
-      st.wall_histories.push_back(
-          {static_cast<std::uint32_t>(slot / nw), static_cast<std::uint32_t>(slot % nw), wall_history_[slot]});
+  for (std::size_t p = 0; p < rank_.size(); ++p)
+    for (std::size_t w = 0; w < nw; ++w)
+      if (const Vec3& h = wall_history_[rank_[p] * nw + w]; !(h == Vec3{}))
+        st.wall_histories.push_back({static_cast<std::uint32_t>(p), static_cast<std::uint32_t>(w), h});
   for (const Wall& w : walls_) {
     st.wall_position_m.push_back(w.position_m);
     st.wall_velocity_m_s.push_back(w.velocity_m_s);
   }
+  if (permuted_) st.order = order_;
   return st;
 }
 
@@ -753,16 +933,30 @@ void Simulation::restore(const DynamicState& st) {
   if (st.wall_position_m.size() != nw || st.wall_velocity_m_s.size() != nw)
     refuse("restore: the state has " + std::to_string(st.wall_position_m.size()) + " walls, the simulation " +
            std::to_string(nw));
+  // Everything below is in the given order; rank_ maps it to the current internal slots.
   for (std::size_t i = 0; i < n; ++i) {
     if (!finite(st.force_n[i]) || !finite(st.torque_n_m[i])) refuse("restore: particle " + std::to_string(i) + ": non-finite force");
-    if (particles_.frozen(i) && !(st.force_n[i] == Vec3{} && st.torque_n_m[i] == Vec3{}))
+    if (particles_.frozen(rank_[i]) && !(st.force_n[i] == Vec3{} && st.torque_n_m[i] == Vec3{}))
       refuse("restore: particle " + std::to_string(i) + " is frozen but the state gives it a force");
+  }
+  std::vector<std::uint32_t> order = st.order;
+  if (order.empty()) {
+    order.resize(n);
+    std::iota(order.begin(), order.end(), 0u);
+  }
+  if (order.size() != n) refuse("restore: the state orders " + std::to_string(order.size()) + " particles, the simulation has " + std::to_string(n));
+  {
+    std::vector<std::uint8_t> seen(n, 0);
+    for (const std::uint32_t u : order) {
+      if (u >= n || seen[u]) refuse("restore: the state's particle order is not a permutation of 0 ... N-1");
+      seen[u] = 1;
+    }
   }
   // Validate everything before changing anything.
   std::vector<std::size_t> pair_slot;
   pair_slot.reserve(st.pair_histories.size());
   for (const PairHistory& h : st.pair_histories) {
-    const std::size_t k = h.i < n && h.j < n ? neighbors_.find(h.i, h.j) : neighbors_.pair_count();
+    const std::size_t k = h.i < n && h.j < n ? neighbors_.find(rank_[h.i], rank_[h.j]) : neighbors_.pair_count();
     if (k == neighbors_.pair_count())
       refuse("restore: a tangential spring between particles " + std::to_string(h.i) + " and " + std::to_string(h.j) +
              ", which are not neighbours here (not this simulation's state?)");
@@ -774,25 +968,36 @@ void Simulation::restore(const DynamicState& st) {
       refuse("restore: a wall spring of particle " + std::to_string(h.particle) + " on wall " + std::to_string(h.wall) +
              " that does not fit this simulation");
 
+  take_user_velocities();
   step_ = st.step;
-  particles_.force_n = st.force_n;
-  particles_.torque_n_m = st.torque_n_m;
+  for (std::size_t i = 0; i < n; ++i) {
+    particles_.force_n[rank_[i]] = st.force_n[i];
+    particles_.torque_n_m[rank_[i]] = st.torque_n_m[i];
+  }
   for (std::size_t w = 0; w < nw; ++w) {
     walls_[w].position_m = st.wall_position_m[w];
     walls_[w].velocity_m_s = st.wall_velocity_m_s[w];
   }
   auto hist = neighbors_.history();
   for (auto& h : hist) h = Vec3{};
-  for (std::size_t q = 0; q < pair_slot.size(); ++q) hist[pair_slot[q]] = st.pair_histories[q].history_m;
+  // A spring is stored as seen from the pair's first (lower) slot (NeighborList::relabel).
+  for (std::size_t q = 0; q < pair_slot.size(); ++q) {
+    const PairHistory& h = st.pair_histories[q];
+    hist[pair_slot[q]] = rank_[h.i] < rank_[h.j] ? h.history_m : -h.history_m;
+  }
   resize_pair_arrays();  // flags the pairs with a spring
   // wall_touching_ keeps the constructor's flags (its forces are in wall_force_on_particle_ until
   // the next evaluation replaces or clears them) and gains the slots with a spring.
   std::fill(wall_history_.begin(), wall_history_.end(), Vec3{});
   for (const WallHistory& h : st.wall_histories) {
-    wall_history_[h.particle * nw + h.wall] = h.history_m;
-    wall_touching_[h.particle * nw + h.wall] = 1;
+    wall_history_[rank_[h.particle] * nw + h.wall] = h.history_m;
+    wall_touching_[rank_[h.particle] * nw + h.wall] = 1;
   }
   for (std::size_t wi = 0; wi < nw; ++wi) planes_[wi] = plane_of(walls_[wi]);
+  // The saved internal order: it sets the order of every force sum until the next sort.
+  if (order != order_) apply_order(order);
+  user_stale_ = true;
+  user_neighbors_stale_ = true;
   window_reference_j_ = std::max({kinetic_energy().total(), elastic_energy(), energy_floor_j()});
 }
 

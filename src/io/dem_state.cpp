@@ -14,7 +14,10 @@ namespace poresift::io {
 
 namespace {
 
-constexpr std::string_view kHeader = "# poresift dem state v1";
+constexpr std::string_view kHeader = "# poresift dem state v2";
+// v1 files (before the engine's internal order) have no order records: the identity, which is
+// what the engine that wrote them used.
+constexpr std::string_view kHeaderV1 = "# poresift dem state v1";
 
 std::string g17(double x) { return fmt::format("{:.17g}", x); }
 std::string vec(const Vec3& v) { return g17(v.x) + "," + g17(v.y) + "," + g17(v.z); }
@@ -25,7 +28,8 @@ void write_dem_state(const std::filesystem::path& path, const dem::DynamicState&
   std::string out;
   out.reserve(96 * (s.force_n.size() + s.pair_histories.size() + s.wall_histories.size()) + 256);
   out += kHeader;
-  out += "\n# step,N | force,P,FX,FY,FZ,TX,TY,TZ | pair,I,J,HX,HY,HZ | wall_spring,P,W,HX,HY,HZ | wall,W,POSITION,VELOCITY\n";
+  out += "\n# step,N | force,P,FX,FY,FZ,TX,TY,TZ | pair,I,J,HX,HY,HZ | wall_spring,P,W,HX,HY,HZ | wall,W,POSITION,VELOCITY"
+         " | order,A,P\n";
   out += fmt::format("step,{}\n", s.step);
   for (std::size_t p = 0; p < s.force_n.size(); ++p)
     out += fmt::format("force,{},{},{}\n", p, vec(s.force_n[p]), vec(s.torque_n_m[p]));
@@ -33,6 +37,7 @@ void write_dem_state(const std::filesystem::path& path, const dem::DynamicState&
   for (const auto& h : s.wall_histories) out += fmt::format("wall_spring,{},{},{}\n", h.particle, h.wall, vec(h.history_m));
   for (std::size_t w = 0; w < s.wall_position_m.size(); ++w)
     out += fmt::format("wall,{},{},{}\n", w, g17(s.wall_position_m[w]), g17(s.wall_velocity_m_s[w]));
+  for (std::size_t a = 0; a < s.order.size(); ++a) out += fmt::format("order,{},{}\n", a, s.order[a]);
   write_file_atomically(path, out);
 }
 
@@ -42,7 +47,7 @@ dem::DynamicState read_dem_state(const std::filesystem::path& path) {
   std::string_view line;
   std::vector<std::string_view> f;
   dem::DynamicState s;
-  bool header = false, have_step = false;
+  bool header = false, have_step = false, v1 = false;
   const auto fail = [&](const std::string& what) -> void { throw InputError(path, cursor.line_number(), what); };
   const auto index = [&](std::string_view token, std::string_view what) {
     const std::int64_t v = detail::parse_int64(token, what, path, cursor.line_number());
@@ -62,8 +67,10 @@ dem::DynamicState read_dem_state(const std::filesystem::path& path) {
   while (cursor.next(line)) {
     const std::string_view t = detail::trim(line);
     if (!header) {
-      if (t != kHeader) fail(fmt::format("expected the first line '{}' (not a poresift dem state file)", kHeader));
+      if (t != kHeader && t != kHeaderV1)
+        fail(fmt::format("expected the first line '{}' or '{}' (not a poresift dem state file)", kHeader, kHeaderV1));
       header = true;
+      v1 = t == kHeaderV1;
       continue;
     }
     if (t.empty() || t.front() == '#') continue;
@@ -92,8 +99,14 @@ dem::DynamicState read_dem_state(const std::filesystem::path& path) {
         fail(fmt::format("wall records must come in wall order; expected wall {}", s.wall_position_m.size()));
       s.wall_position_m.push_back(number(2, "wall position"));
       s.wall_velocity_m_s.push_back(number(3, "wall velocity"));
+    } else if (f[0] == "order" && !v1) {
+      fields(3, "order,A,P");
+      if (index(f[1], "slot") != s.order.size())
+        fail(fmt::format("order records must come in slot order; expected slot {}", s.order.size()));
+      s.order.push_back(index(f[2], "particle"));
     } else {
-      fail(fmt::format("unknown record {}; allowed: step, force, pair, wall_spring, wall", detail::quoted(f[0])));
+      fail(fmt::format("unknown record {}; allowed: step, force, pair, wall_spring, wall{}", detail::quoted(f[0]),
+                       v1 ? " (order only from v2 on)" : ", order"));
     }
   }
   if (!header) throw InputError(path, 0, "the file is empty; expected a poresift dem state");

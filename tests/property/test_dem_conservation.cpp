@@ -102,7 +102,11 @@ TEST(DemConservation, EnergyAndMomentumOverHundredThousandSteps) {
   EXPECT_LT(p_rel, 1e-12);       // round-off: 1e5 steps x 1e-16
 }
 
-TEST(DemConservation, BitIdenticalWithOneAndTwoThreads) {
+namespace {
+
+// 2600 rough spheres of a gas, 600 steps on 1 and 2 threads, every sort_period steps re-sorted
+// (dem::Simulation's spatial order).
+std::vector<Particles> gas_on_one_and_two_threads(std::size_t sort_period) {
   bed::Box box;
   const double r = 0.001;
   // Above the engine's 2048-item threshold for parallel loops, so that two threads really run.
@@ -114,15 +118,32 @@ TEST(DemConservation, BitIdenticalWithOneAndTwoThreads) {
     contact::Material rough = elastic_frictionless;
     rough.friction = 0.5;  // exercise the tangential history too
     rough.restitution = 0.7;
-    Simulation sim(p, {rough}, {}, box, gas_config(dt));
+    SimulationConfig c = gas_config(dt);
+    c.spatial_sort_period_steps = sort_period;
+    Simulation sim(p, {rough}, {}, box, c);
     sim.run(600);
     out.push_back(sim.particles());
   }
   omp_set_num_threads(omp_get_num_procs());
+  return out;
+}
+
+void expect_bit_identical(const std::vector<Particles>& out) {
   ASSERT_EQ(out[0].size(), out[1].size());
   for (std::size_t i = 0; i < out[0].size(); ++i) {
     ASSERT_EQ(out[0].position_m[i], out[1].position_m[i]) << i;
     ASSERT_EQ(out[0].velocity_m_s[i], out[1].velocity_m_s[i]) << i;
     ASSERT_EQ(out[0].angular_velocity_rad_s[i], out[1].angular_velocity_rad_s[i]) << i;
   }
+}
+
+}  // namespace
+
+TEST(DemConservation, BitIdenticalWithOneAndTwoThreads) {
+  expect_bit_identical(gas_on_one_and_two_threads(SimulationConfig{}.spatial_sort_period_steps));
+}
+
+// The same, re-sorting every 50 steps: the order is a function of the state, not of the team.
+TEST(DemConservation, BitIdenticalWithOneAndTwoThreadsWhileResorting) {
+  expect_bit_identical(gas_on_one_and_two_threads(50));
 }

@@ -240,13 +240,11 @@ TEST(DemSimulation, VelocitiesAndServoTargetCanBeSetBetweenSteps) {
   EXPECT_THROW(sim.set_servo_target_pressure(1, -1.0), std::invalid_argument);
 }
 
-TEST(DemSimulation, VectorisedContactBatchGivesTheScalarLawsBits) {
-  // One step of a dense, moving, spinning cluster with tangential springs already loaded
-  // (restore()), against the same step written out here with the scalar contact functions
-  // (compiled for the baseline ISA, without FMA): forces, torques, velocities and springs must
-  // agree bit for bit. The engine runs the law vectorised (avx512f/avx2/default clones); a clone
-  // that contracted a*b + c into an FMA, or reassociated, would fail this.
-  std::mt19937_64 rng(11);
+namespace {
+
+// The dense spinning cluster of VectorisedContactBatchGivesTheScalarLawsBits: 125 touching,
+// moving spheres.
+Particles spinning_cluster(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Particles p;
   const double r = 0.001;
@@ -257,6 +255,20 @@ TEST(DemSimulation, VectorisedContactBatchGivesTheScalarLawsBits) {
         p.add(x, r * (1 + 0.01 * u(rng)), sphere_mass(r, 2500.0), 0, 0, {0.01 * u(rng), 0.01 * u(rng), 0.01 * u(rng)},
               {10 * u(rng), 10 * u(rng), 10 * u(rng)});
       }
+  return p;
+}
+
+}  // namespace
+
+TEST(DemSimulation, VectorisedContactBatchGivesTheScalarLawsBits) {
+  // One step of a dense, moving, spinning cluster with tangential springs already loaded
+  // (restore()), against the same step written out here with the scalar contact functions
+  // (compiled for the baseline ISA, without FMA): forces, torques, velocities and springs must
+  // agree bit for bit. The engine runs the law vectorised (avx512f/avx2/default clones); a clone
+  // that contracted a*b + c into an FMA, or reassociated, would fail this.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Particles p = spinning_cluster(rng);
   for (const auto scheme : {contact::TangentialScheme::synchronized, contact::TangentialScheme::standard}) {
     SimulationConfig c;
     c.dt_s = 2e-7;
@@ -311,4 +323,145 @@ TEST(DemSimulation, VectorisedContactBatchGivesTheScalarLawsBits) {
       EXPECT_EQ(sim.particles().velocity_m_s[i], v[i] + (0.5 * c.dt_s / before.mass_kg[i]) * f[i]) << "particle " << i;
     }
   }
+}
+
+TEST(DemSimulation, SpatialOrderChangesNoPhysicsAndStaysInside) {
+  // The same cluster with loaded springs, stepped in the given order (no sort) and in the
+  // engine's spatial order, which restore() first sets to the reverse of the given order and the
+  // first step re-sorts (so that most pairs swap sides twice and their springs are renamed):
+  // every public quantity, in the given order, agrees to round-off (the force sums run in another
+  // order). A spring renamed without its sign flip would change the forces by ~1e-3 of their size.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Particles p = spinning_cluster(rng);
+  const std::size_t n = p.size();
+  SimulationConfig c;
+  c.dt_s = 2e-7;
+  c.skin_m = 0.0002;
+  c.gravity_m_s2 = {0, 0, -9.81};
+  const bed::Box open{{-1, -1, -1}, {1, 1, 1}, {false, false, false}};
+  SimulationConfig plain_config = c;
+  plain_config.spatial_sort_period_steps = 0;
+  Simulation plain(p, {paper}, {}, open, plain_config);
+  c.spatial_sort_min_particles = 0;
+  c.spatial_sort_period_steps = 1;
+  Simulation sorted(p, {paper}, {}, open, c);
+  EXPECT_TRUE(plain.dynamic_state().order.empty());
+  ASSERT_EQ(sorted.order().size(), n);
+
+  // The given order's neighbour list is the same list.
+  ASSERT_EQ(sorted.neighbor_list().pair_count(), plain.neighbor_list().pair_count());
+  for (std::size_t k = 0; k < plain.neighbor_list().pair_count(); ++k) {
+    ASSERT_EQ(sorted.neighbor_list().first()[k], plain.neighbor_list().first()[k]);
+    ASSERT_EQ(sorted.neighbor_list().neighbors()[k], plain.neighbor_list().neighbors()[k]);
+  }
+  DynamicState st = plain.dynamic_state();
+  const auto& nl = plain.neighbor_list();
+  for (std::size_t k = 0; k < nl.pair_count(); ++k)
+    st.pair_histories.push_back({nl.first()[k], nl.neighbors()[k], {1e-7 * u(rng), 1e-7 * u(rng), 1e-7 * u(rng)}});
+  plain.restore(st);
+  st.order.resize(n);
+  for (std::size_t a = 0; a < n; ++a) st.order[a] = static_cast<std::uint32_t>(n - 1 - a);
+  sorted.restore(st);
+  ASSERT_EQ(std::vector<std::uint32_t>(sorted.order().begin(), sorted.order().end()), st.order);
+  for (Simulation* s : {&plain, &sorted}) {
+    s->velocities_m_s()[7] = {0.05, 0.0, 0.0};  // through the given order
+    s->angular_velocities_rad_s()[9] = {0.0, 0.0, 40.0};
+  }
+  sorted.step();
+  plain.step();
+  EXPECT_NE(std::vector<std::uint32_t>(sorted.order().begin(), sorted.order().end()), st.order);
+  double f_max = 0.0, t_max = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    f_max = std::max(f_max, norm(plain.particles().force_n[i]));
+    t_max = std::max(t_max, norm(plain.particles().torque_n_m[i]));
+  }
+  const Particles& a = plain.particles();
+  const Particles& b = sorted.particles();
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_LT(norm(a.force_n[i] - b.force_n[i]), 1e-12 * f_max) << i;
+    EXPECT_LT(norm(a.torque_n_m[i] - b.torque_n_m[i]), 1e-12 * t_max) << i;
+    EXPECT_LT(norm(a.position_m[i] - b.position_m[i]), 1e-18) << i;
+    EXPECT_LT(norm(a.velocity_m_s[i] - b.velocity_m_s[i]), 1e-12) << i;
+    EXPECT_LT(norm(a.angular_velocity_rad_s[i] - b.angular_velocity_rad_s[i]), 1e-9) << i;
+  }
+  EXPECT_GT(a.velocity_m_s[7].x, 0.04);
+  const DynamicState sa = plain.dynamic_state(), sb = sorted.dynamic_state();
+  ASSERT_EQ(sa.pair_histories.size(), sb.pair_histories.size());
+  for (std::size_t q = 0; q < sa.pair_histories.size(); ++q) {
+    ASSERT_EQ(sa.pair_histories[q].i, sb.pair_histories[q].i);
+    ASSERT_EQ(sa.pair_histories[q].j, sb.pair_histories[q].j);
+    EXPECT_LT(norm(sa.pair_histories[q].history_m - sb.pair_histories[q].history_m), 1e-18) << q;
+  }
+  // An order that is not a permutation is refused.
+  DynamicState wrong = sb;
+  wrong.order[0] = wrong.order[1];
+  EXPECT_THROW(sorted.restore(wrong), std::invalid_argument);
+  wrong.order.pop_back();
+  EXPECT_THROW(sorted.restore(wrong), std::invalid_argument);
+}
+
+TEST(DemSimulation, SortedRunRestoresBitForBit) {
+  // RestoredStateContinuesBitForBit with the spatial sort on (every 1000 steps, the fines sorted
+  // behind the frozen layer): the resumed run takes the saved internal order and gives A's bits.
+  std::mt19937_64 rng(7);
+  std::uint32_t bed_group = 0, fine_group = 0;
+  const Particles start = bed_and_fines(rng, bed_group, fine_group);
+  const bed::Box box{{0, 0, -0.01}, {0.03, 0.03, 0.03}, {true, true, false}};
+  const std::vector<Wall> floor{fixed_wall(2, true, kR - 0.0001)};
+  SimulationConfig c = settling_config();
+  c.spatial_sort_min_particles = 0;
+  Simulation a(start, {paper}, floor, box, c);
+  a.run(30000);
+  Simulation b(start, {paper}, floor, box, c);
+  b.run(15500);
+  const DynamicState st = b.dynamic_state();
+  ASSERT_EQ(st.order.size(), start.size());
+  for (std::uint32_t i = 0; i < 36; ++i) EXPECT_EQ(st.order[i], i);  // the frozen layer first, as given
+  Simulation resumed(b.particles(), {paper}, floor, box, c);
+  resumed.restore(st);
+  resumed.run(14500);
+  for (std::size_t i = 0; i < start.size(); ++i) {
+    EXPECT_EQ(resumed.particles().position_m[i], a.particles().position_m[i]) << "particle " << i;
+    EXPECT_EQ(resumed.particles().velocity_m_s[i], a.particles().velocity_m_s[i]) << "particle " << i;
+  }
+}
+
+TEST(DemSimulation, SortedClusterRestoresBitForBitAndNeedsItsOrder) {
+  // The spinning cluster on a floor, re-sorted every 100 steps: 600 steps straight, or 350, a
+  // checkpoint, 250 more: the same bits. Resumed without the saved order (in the given order
+  // until the next sort) it differs: moving spheres touch moving spheres, so the order of the
+  // force sums shows in the last bits and the order must be part of the state.
+  std::mt19937_64 rng(11);
+  const Particles p = spinning_cluster(rng);
+  SimulationConfig c;
+  c.dt_s = 2e-7;
+  c.skin_m = 0.0002;
+  c.gravity_m_s2 = {0, 0, -9.81};
+  c.spatial_sort_min_particles = 0;
+  c.spatial_sort_period_steps = 100;
+  const bed::Box open{{-1, -1, -1}, {1, 1, 1}, {false, false, false}};
+  const std::vector<Wall> floor{fixed_wall(2, true, -0.00099)};
+  Simulation a(p, {paper}, floor, open, c);
+  a.run(600);
+  Simulation b(p, {paper}, floor, open, c);
+  b.run(350);
+  const DynamicState st = b.dynamic_state();
+  ASSERT_FALSE(st.order.empty());
+  Simulation resumed(b.particles(), {paper}, floor, open, c);
+  resumed.restore(st);
+  resumed.run(250);
+  DynamicState unordered = st;
+  unordered.order.clear();
+  Simulation old(b.particles(), {paper}, floor, open, c);
+  old.restore(unordered);
+  old.run(250);
+  bool old_differs = false;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_EQ(resumed.particles().position_m[i], a.particles().position_m[i]) << "particle " << i;
+    EXPECT_EQ(resumed.particles().velocity_m_s[i], a.particles().velocity_m_s[i]) << "particle " << i;
+    EXPECT_EQ(resumed.particles().angular_velocity_rad_s[i], a.particles().angular_velocity_rad_s[i]) << i;
+    old_differs = old_differs || !(old.particles().velocity_m_s[i] == a.particles().velocity_m_s[i]);
+  }
+  EXPECT_TRUE(old_differs);
 }

@@ -61,3 +61,22 @@ TEST_F(IoDemState, MalformedFilesNameTheLine) {
   expect_line(head, 0, "step");
   expect_line("", 0, "empty");
 }
+
+TEST_F(IoDemState, InternalOrderRoundTripsAndVersionOneReadsAsGivenOrder) {
+  dem::DynamicState s;
+  s.step = 7;
+  s.force_n = {{1, 2, 3}, {4, 5, 6}, {7, 8, 9}};
+  s.torque_n_m = {{0, 0, 1}, {0, 0, 2}, {0, 0, 3}};
+  s.order = {2, 0, 1};
+  const auto path = dir_ / "state.csv";
+  io::write_dem_state(path, s);
+  EXPECT_EQ(io::read_dem_state(path).order, s.order);
+  // A v1 file (no order: the engine kept the given order) reads with an empty order; v1 knows no
+  // order records, and v2's must come in slot order.
+  std::ofstream(path) << "# poresift dem state v1\nstep,3\nforce,0,1,2,3,0,0,0\n";
+  EXPECT_TRUE(io::read_dem_state(path).order.empty());
+  std::ofstream(path) << "# poresift dem state v1\nstep,3\norder,0,0\n";
+  EXPECT_THROW(io::read_dem_state(path), io::InputError);
+  std::ofstream(path) << "# poresift dem state v2\nstep,3\norder,1,0\n";
+  EXPECT_THROW(io::read_dem_state(path), io::InputError);
+}

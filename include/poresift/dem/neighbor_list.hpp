@@ -94,6 +94,14 @@ class NeighborList {
   // Pair index of (i, j) (either order), or pair_count() when not listed. Binary search.
   std::size_t find(std::size_t i, std::size_t j) const noexcept;
 
+  // Renames the particles: particle p becomes new_index[p] (a permutation of 0 ... N-1). The
+  // list keeps its pairs, springs and reference positions and stays sorted by (i, j); a pair
+  // whose two ends swap sides gets its spring negated, because a spring is stored as seen from
+  // i (v_t of i relative to j) and the law is antisymmetric in (i, j) (LAMMPS fix neigh/history
+  // stores the partner's copy negated for the same reason). What dem::Simulation's spatial sort
+  // uses; the list is as valid as before (the half-skin rule does not care about names).
+  void relabel(std::span<const std::uint32_t> new_index);
+
   // Radii within this factor share one grid; beyond it the search splits spheres into size
   // classes (neighbor_list.cpp find_pairs_by_size_class).
   static constexpr double kSizeClassRatio = 2.0;
@@ -103,6 +111,7 @@ class NeighborList {
   void find_pairs_by_size_class(const bed::Box& box, std::span<const Vec3> position_m, std::span<const double> radius_m,
                                 double r_max, Keep& keep);
   void sort_pairs();
+  void index_pairs(std::size_t n);
 
   double skin_m_ = 0.0;
   std::size_t builds_ = 0;

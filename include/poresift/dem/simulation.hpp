@@ -24,6 +24,25 @@
 // the thread count: results are bit-identical for any number of threads. The neighbour rebuild
 // and the wall motion run on one thread between the drift and the forces.
 //
+// Spatial order (LAMMPS `atom_modify sort`, HOOMD SFCPackTuner): inside the engine the moving
+// particles are kept in the order of a grid of cells one cutoff (2 r_max + skin) wide, the longest
+// extent slowest (z for a settling column), re-sorted every spatial_sort_period_steps steps
+// (steps that are multiples of it, and at construction). Why: a thread's static share of the
+// particle and pair loops is then one slab of space, so the pairs it gathers were written by
+// itself, not by the other core in the same step (a coherence miss per pair in insertion order;
+// two threads were slower than one). Frozen particles come first, in their given relative order:
+// they are never written, and a moving particle's contacts with them are summed in increasing
+// frozen index, as percolation::FinesEngine does. The order is a function of the positions at
+// those steps (ties by given index), so it does not depend on the thread count, and it is part of
+// the DynamicState. A sort renames the neighbour list (NeighborList::relabel); it does not
+// rebuild it. Systems with fewer moving particles than spatial_sort_min_particles are not
+// sorted: they run on one thread and fit in cache.
+//
+// Everything public speaks the given order: particles(), velocities_m_s(), neighbor_list(),
+// dynamic_state()/restore(), error messages. particles() and neighbor_list() return a copy in
+// that order, refreshed when they are called after a step (O(N), O(pairs log pairs)); while the
+// particles are in the given order (small systems) they return the engine's own arrays.
+//
 // Cost model (why the loops look as they do): in a settling or percolating system most listed
 // pairs and most (particle, wall) slots are not touching at any step. Those cost one distance
 // test and no writes: a pair's history and outputs are cleared only on the step it separates,
@@ -79,6 +98,10 @@ struct SimulationConfig {
   double blowup_energy_factor = 100.0;
   double blowup_energy_floor_j = -1.0;  // < 0: automatic
   int threads = 0;                      // OpenMP threads; 0: omp_get_max_threads()
+  // Spatial sort (above): every this many steps (0: never), for systems with at least this many
+  // moving particles.
+  std::size_t spatial_sort_period_steps = 1000;
+  std::size_t spatial_sort_min_particles = 512;
 };
 
 struct KineticEnergy {
@@ -101,7 +124,9 @@ using Tensor3 = std::array<std::array<double, 3>, 3>;
 // bit-identical to an uninterrupted one: the forces and torques of the last evaluation (the next
 // half kick uses them; recomputing them from full-step velocities would change the damping
 // terms), every non-zero tangential spring, the walls' state and the step count. The neighbour
-// list is not needed: its content does not change any force (neighbor_list.hpp).
+// list is not needed: its content does not change any force (neighbor_list.hpp). The engine's
+// internal particle order is (it sets the order of the force sums): order[a] = the particle at
+// internal slot a; empty: the given order. Everything else is in the given order.
 struct PairHistory {
   std::uint32_t i = 0, j = 0;  // i < j
   Vec3 history_m;
@@ -118,6 +143,7 @@ struct DynamicState {
   std::vector<WallHistory> wall_histories;  // non-zero springs, in (particle, wall) order
   std::vector<double> wall_position_m;
   std::vector<double> wall_velocity_m_s;
+  std::vector<std::uint32_t> order;  // internal slot -> particle; empty: identity
 };
 
 class Simulation {
@@ -136,18 +162,22 @@ class Simulation {
   // The state a checkpoint saves (see DynamicState), and its restoration into a simulation built
   // from the checkpoint's particles (positions, velocities, angular velocities) and the same
   // scene. restore() throws std::invalid_argument if the state does not fit this simulation (sizes,
-  // indices, a spring between particles that are not neighbours, a frozen particle's state).
+  // indices, a spring between particles that are not neighbours, a frozen particle's state, an
+  // order that is not a permutation).
   DynamicState dynamic_state() const;
   void restore(const DynamicState& state);
   // n_steps steps; observer(*this) after every `every`-th of them (every = 0: never).
   void run(std::size_t n_steps, const Observer& observer = {}, std::size_t every = 0);
 
-  const Particles& particles() const noexcept { return particles_; }
+  // The particles in the given order. The reference stays valid for the simulation's life; its
+  // contents are those of the last call (call again after stepping).
+  const Particles& particles() const noexcept;
   // Between steps, for relaxation drivers (FIRE, velocity rescaling): velocities may be changed
   // and take effect in the next half kick and dashpots exactly as if the integrator had produced
-  // them. Frozen particles' entries must stay zero (they are never integrated).
-  std::span<Vec3> velocities_m_s() noexcept { return particles_.velocity_m_s; }
-  std::span<Vec3> angular_velocities_rad_s() noexcept { return particles_.angular_velocity_rad_s; }
+  // them. Frozen particles' entries must stay zero (they are never integrated). The span is
+  // particles()'s array: write through it before the next step.
+  std::span<Vec3> velocities_m_s() noexcept;
+  std::span<Vec3> angular_velocities_rad_s() noexcept;
   // A servo wall's target pressure (Pa, finite, >= 0), read afresh at every step. Throws
   // std::invalid_argument for another kind of wall or a bad value.
   void set_servo_target_pressure(std::size_t wall, double pressure_pa);
@@ -155,7 +185,10 @@ class Simulation {
   const std::vector<contact::Material>& materials() const noexcept { return materials_; }
   const bed::Box& box() const noexcept { return box_; }
   const SimulationConfig& config() const noexcept { return config_; }
-  const NeighborList& neighbor_list() const noexcept { return neighbors_; }
+  // In the given order (see particles()).
+  const NeighborList& neighbor_list() const;
+  // The internal order: order()[a] = the particle at internal slot a (diagnostics, tests).
+  std::span<const std::uint32_t> order() const noexcept { return order_; }
   std::size_t step_count() const noexcept { return step_; }
   double time_s() const noexcept { return static_cast<double>(step_) * config_.dt_s; }
   const TimeStepReport& time_step_report() const noexcept { return time_report_; }
@@ -182,6 +215,11 @@ class Simulation {
 
  private:
   void validate_and_prepare();
+  // Spatial order: the sorted order of the current state; moving the internal arrays to an order.
+  std::vector<std::uint32_t> spatial_order() const;
+  void apply_order(const std::vector<std::uint32_t>& order);
+  // Copies the velocities written through velocities_m_s() into the internal arrays.
+  void take_user_velocities();
   // The phases of a step. Each is an orphaned OpenMP worksharing loop: called inside the step's
   // parallel region it is shared by the team, called outside (the constructor) it runs serially.
   void drift();
@@ -248,6 +286,18 @@ class Simulation {
 
   std::size_t step_ = 0;
   double window_reference_j_ = 0.0;
+
+  // Internal order (see above): order_[a] = given index of internal slot a, rank_ its inverse.
+  std::vector<std::uint32_t> order_;
+  std::vector<std::uint32_t> rank_;
+  bool sorting_ = false;   // this system is sorted (size, period)
+  bool permuted_ = false;  // order_ is not the identity
+  // The given-order copies that particles() and neighbor_list() return while permuted_.
+  mutable Particles user_;
+  mutable bool user_stale_ = true;
+  bool user_velocities_written_ = false;
+  mutable NeighborList user_neighbors_;
+  mutable bool user_neighbors_stale_ = true;
 };
 
 }  // namespace poresift::dem

@@ -4,13 +4,15 @@
 // particles' positions and velocities (a poresift bed CSV with velocities, io/bed_csv.hpp) it is
 // a whole checkpoint.
 //
-// Format "# poresift dem state v1": comma-separated records, one per line, numbers with 17
+// Format "# poresift dem state v2" (v1, the same without order records, is read too): comma-separated records, one per line, numbers with 17
 // significant digits (they read back bit for bit); '#' lines are comments.
 //   step,N
 //   force,P,FX,FY,FZ,TX,TY,TZ          one per particle, in particle order (N, N m)
 //   pair,I,J,HX,HY,HZ                  a non-zero tangential spring between particles I < J (m)
 //   wall_spring,P,W,HX,HY,HZ           a non-zero tangential spring of particle P on wall W (m)
 //   wall,W,POSITION,VELOCITY           one per wall, in wall order (m, m/s)
+//   order,A,P                          the engine's internal slot A holds particle P; one per
+//                                      particle in slot order, or none (the given order)
 // Indices are 0-based, as in dem::Particles.
 #include <filesystem>
 
