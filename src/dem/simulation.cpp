@@ -398,6 +398,29 @@ const NeighborList& Simulation::neighbor_list() const {
   return user_neighbors_;
 }
 
+void Simulation::TeamBarrier::wait(int team) noexcept {
+  const std::uint32_t generation = generation_.load(std::memory_order_acquire);
+  if (arrived_.fetch_add(1, std::memory_order_acq_rel) == team - 1) {
+    arrived_.store(0, std::memory_order_relaxed);
+    generation_.store(generation + 1, std::memory_order_release);
+    generation_.notify_all();
+    return;
+  }
+  // A few microseconds of spinning (a phase ends within that on a quiet machine), then sleep.
+  for (int spin = 0; spin < 4000; ++spin) {
+    if (generation_.load(std::memory_order_acquire) != generation) return;
+#if defined(__x86_64__)
+    __builtin_ia32_pause();
+#endif
+  }
+  while (generation_.load(std::memory_order_acquire) == generation) generation_.wait(generation, std::memory_order_acquire);
+}
+
+void Simulation::team_barrier() noexcept {
+  // The team OpenMP gave, not the one asked for (it may give fewer threads).
+  if (const int team = omp_get_num_threads(); team > 1) barrier_.wait(team);
+}
+
 int Simulation::threads() const noexcept { return config_.threads > 0 ? config_.threads : omp_get_max_threads(); }
 
 void Simulation::reset_thread_slots(int team) {
@@ -464,23 +487,25 @@ void Simulation::drift() {
     max_d2 = std::max(max_d2, norm2(image(xp - reference[p])));
   }
   slots_[static_cast<std::size_t>(omp_get_thread_num())].max_displacement2_m2 = max_d2;
-#pragma omp barrier
+  team_barrier();
 }
 
-void Simulation::between_drift_and_forces() {
-  const double dt = config_.dt_s;
-  for (Wall& wall : walls_) wall.position_m += dt * wall.velocity_m_s;
+bool Simulation::sort_due() const noexcept { return sorting_ && step_ % config_.spatial_sort_period_steps == 0; }
+
+bool Simulation::rebuild_due() const noexcept {
   double max_d2 = 0.0;
   for (const ThreadSlot& s : slots_) max_d2 = std::max(max_d2, s.max_displacement2_m2);
+  return max_d2 > neighbors_.rebuild_distance2();  // the half-skin rule, strictly more than skin/2
+}
+
+void Simulation::refresh_neighbours() {
   // The spatial sort on its schedule (a function of the step count, so a resumed run sorts where
   // an uninterrupted one does).
-  if (sorting_ && step_ % config_.spatial_sort_period_steps == 0) apply_order(spatial_order());
-  // The half-skin rule (neighbor_list.hpp), strictly more than skin/2.
-  if (max_d2 > neighbors_.rebuild_distance2()) {
+  if (sort_due()) apply_order(spatial_order());
+  if (rebuild_due()) {
     neighbors_.build(box_, particles_.position_m, particles_.radius_m, particles_.group, particles_.groups);
     resize_pair_arrays();
   }
-  for (std::size_t wi = 0; wi < walls_.size(); ++wi) planes_[wi] = plane_of(walls_[wi]);
 }
 
 namespace {
@@ -681,7 +706,7 @@ void Simulation::pair_forces(const std::vector<Pair>& table, double history_dt_s
     if (++count == kBatch) flush();
   }
   if (count > 0) flush();
-#pragma omp barrier
+  team_barrier();
 }
 
 template <class Pair>
@@ -799,21 +824,38 @@ void Simulation::step() {
   user_stale_ = true;
   user_neighbors_stale_ = true;
   ++step_;
-  std::exception_ptr failure;
-#pragma omp parallel num_threads(team)
-  {
+  // The walls move before the drift (which does not read them): one thread, no barrier.
+  for (Wall& wall : walls_) wall.position_m += config_.dt_s * wall.velocity_m_s;
+  for (std::size_t wi = 0; wi < walls_.size(); ++wi) planes_[wi] = plane_of(walls_[wi]);
+  if (team == 1) {
+    // No parallel region: the phases are orphaned worksharing loops and run serially. A region
+    // of one thread is not free: libgomp's barriers end in a futex wake, a system call, even for
+    // a team of one (3 per step, ~5 % of a free-fall step in this VM).
     drift();
-#pragma omp single
+    refresh_neighbours();
+    forces(config_.dt_s, true);
+  } else {
+    std::exception_ptr failure;
+#pragma omp parallel num_threads(team)
     {
-      try {
-        between_drift_and_forces();
-      } catch (...) {
-        failure = std::current_exception();
+      drift();
+      // Every thread reads the same slots after the drift's barrier, so all take the same
+      // branch; most steps need neither a sort nor a rebuild, and skip the single's barrier.
+      if (sort_due() || rebuild_due()) {
+#pragma omp single nowait
+        {
+          try {
+            refresh_neighbours();
+          } catch (...) {
+            failure = std::current_exception();
+          }
+        }
+        team_barrier();
       }
+      if (!failure) forces(config_.dt_s, true);
     }
-    if (!failure) forces(config_.dt_s, true);
+    if (failure) std::rethrow_exception(failure);
   }
-  if (failure) std::rethrow_exception(failure);
   const std::size_t bad = first_non_finite();
   if (bad != std::numeric_limits<std::size_t>::max()) throw_non_finite(bad);
   if (has_servo_) update_servos();

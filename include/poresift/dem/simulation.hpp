@@ -22,7 +22,8 @@
 // for each particle, its flagged pairs in (i, j) order (first those where it is j, then those
 // where it is i), then its walls in wall order. No atomics, no reduction whose order depends on
 // the thread count: results are bit-identical for any number of threads. The neighbour rebuild
-// and the wall motion run on one thread between the drift and the forces.
+// runs on one thread between the drift and the forces, on the steps that need it; the walls move
+// before the region.
 //
 // Spatial order (LAMMPS `atom_modify sort`, HOOMD SFCPackTuner): inside the engine the moving
 // particles are kept in the order of a grid of cells one cutoff (2 r_max + skin) wide, the longest
@@ -57,6 +58,7 @@
 // default factor of 100 fires only on a genuine instability. Either failure throws
 // std::runtime_error naming the step, the particle and the value.
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -223,7 +225,9 @@ class Simulation {
   // The phases of a step. Each is an orphaned OpenMP worksharing loop: called inside the step's
   // parallel region it is shared by the team, called outside (the constructor) it runs serially.
   void drift();
-  void between_drift_and_forces();  // one thread: walls, rebuild
+  bool sort_due() const noexcept;
+  bool rebuild_due() const noexcept;  // after the drift
+  void refresh_neighbours();          // one thread: sort, rebuild
   void forces(double history_dt_s, bool kick);
   template <class Pair>
   void pair_forces(const std::vector<Pair>& table, double history_dt_s);
@@ -281,6 +285,23 @@ class Simulation {
     std::size_t first_non_finite = 0;
   };
   std::vector<ThreadSlot> slots_;
+  // The barrier between a step's phases (team_barrier()): libgomp's `omp barrier` ends in a futex
+  // wake, a system call of ~1 us in this VM, even when the other thread is spinning; this one
+  // spins briefly and sleeps in std::atomic::wait, which libstdc++ wakes only if someone sleeps.
+  // Sense counting (generation). Copies are fresh barriers.
+  class TeamBarrier {
+   public:
+    TeamBarrier() = default;
+    TeamBarrier(const TeamBarrier&) noexcept {}
+    TeamBarrier& operator=(const TeamBarrier&) noexcept { return *this; }
+    void wait(int team) noexcept;
+
+   private:
+    alignas(64) std::atomic<int> arrived_{0};
+    alignas(64) std::atomic<std::uint32_t> generation_{0};
+  };
+  TeamBarrier barrier_;
+  void team_barrier() noexcept;  // barrier_.wait() inside a team; nothing on one thread
   std::vector<contact::PlaneWall> planes_;
   bool has_servo_ = false;
 
