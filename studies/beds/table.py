@@ -3,7 +3,7 @@
 `poresift bed --config studies/beds/CASE.toml --out ROOT/CASE`, from its summary.json.
 
 Usage: studies/beds/table.py ROOT [--paper]   (ROOT e.g. /work/beds-full)
-Prints a Markdown table: case, N, wall time (s, of the run itself), steps, bulk phi, height (D),
+Prints a Markdown table: case, N, wall time (s, of the run itself; how it ran), steps, bulk phi, height (D),
 mean and max delta/D, coordination, sigma_zz / P (compressed beds) or sigma_zz / (rho phi g H / 2)
 (settled beds: the weight of the bed over the floor, halved: the mean over the height), and for
 compressed beds the force-balance estimate of the mean overlap (compression.hpp) and E/P.
@@ -46,7 +46,8 @@ def main():
             continue
         with open(f) as fh:
             j = json.load(fh)
-        steps = sum(s["steps"] for s in j["stages"])
+        # DEM steps (the LS stage counts events, not steps).
+        steps = sum(s["steps"] for s in j["stages"] if not s["name"].startswith("Lubachevsky"))
         szz = j["stress"][2][2]
         if j.get("pressure"):
             load = f"{szz / j['pressure']:.4f}"
@@ -56,7 +57,13 @@ def main():
             weight = 2500 * j["packing_fraction"] * 9.81 * j["height"] * j["reference_diameter"] / 2
             load = f"{szz / weight:.3f} (weight)"
             fb = ep = ""
-        rows.append(f"| {case} | {j['n_particles']} | {j['wall_time']:.0f} | {steps} | {j['packing_fraction']:.4f} | "
+        # How the wall time was taken: --threads 2 runs were the measurements (under the lock);
+        # --threads 1 runs were made at nice 19 beside other work (their time is not a measurement);
+        # a compression from a given packing leaves out the LS growth.
+        how = "2 thr" if j.get("threads") == 2 else f"{j.get('threads')} thr, nice"
+        if j.get("packing") not in (None, "grown (packing.csv)"):
+            how += ", LS packing given"
+        rows.append(f"| {case} | {j['n_particles']} | {j['wall_time']:.0f} ({how}) | {steps} | {j['packing_fraction']:.4f} | "
                     f"{j['height']:.2f} | {j['mean_overlap']:.3g} | {j['max_overlap']:.3g} | {j['coordination']:.2f} | "
                     f"{load} | {fb} | {ep} | {PAPER.get(case, '')} |")
     print("| case | N | wall (s) | steps | phi (bulk) | height (D) | mean delta/D | max delta/D | z | "
