@@ -15,6 +15,11 @@
 //          --fines N --seed S (release N fines in the deck's layer instead of reading the dump)
 //          --tile K (the bed repeated K x K times in x and y, e.g. 2: 20D x 20D, 7200 spheres)
 //          --scheme standard|synchronized  --limit-force  --exact  --block N
+//          --law-only (only the contact-law microbenchmark below, no runs)
+// Each result also carries the cost of one contact-law evaluation on one core (law_ns_per_evaluation:
+// percolation::contact_law_seconds_per_evaluation, the engine's own vectorised kernel, median of 5)
+// and the run's arithmetic limit: its pair_evaluations x that / threads (law_limit_s), the time the
+// contact law alone needs, against which median_wall_s is compared (docs/percolation.md).
 // Prints one line of JSON (bench/README.md).
 #include <algorithm>
 #include <chrono>
@@ -72,7 +77,7 @@ int main(int argc, char** argv) {
   int reps = 3, tile = 1, block = 0;
   std::size_t n_release = 0;
   std::uint64_t seed = 1;
-  bool synchronized = false, limit_force = false, exact = false;
+  bool synchronized = false, limit_force = false, exact = false, law_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -95,6 +100,7 @@ int main(int argc, char** argv) {
     else if (a == "--scheme") synchronized = next() == "synchronized";
     else if (a == "--limit-force") limit_force = true;
     else if (a == "--exact") exact = true;
+    else if (a == "--law-only") law_only = true;
     else {
       std::fprintf(stderr, "bench_percolate: unknown option %s (see the file comment)\n", a.c_str());
       return 2;
@@ -110,8 +116,33 @@ int main(int argc, char** argv) {
   for (std::size_t s = 0; s < bed.size(); ++s) top = std::max(top, bed.position[s].z + bed.radius[s]);
   const auto steps = static_cast<std::size_t>(std::llround(time_s / 5e-6));
 
+  // The cost of one contact-law evaluation for fines of ratio R on this bed's spheres (one core).
+  auto law_ns = [&](double R) {
+    percolation::EngineConfig cfg;
+    cfg.scheme = synchronized ? contact::TangentialScheme::synchronized : contact::TangentialScheme::standard;
+    cfg.limit_force = limit_force;
+    std::vector<double> t;
+    for (int r = 0; r < 5; ++r)
+      t.push_back(1e9 * percolation::contact_law_seconds_per_evaluation(cfg, 0.5 * D, 0.5 * D / R, 1024, 4000));
+    std::sort(t.begin(), t.end());
+    return t[t.size() / 2];
+  };
+  if (law_only) {
+    std::string out;
+    for (const double R : ratios) {
+      if (!out.empty()) out += ",";
+      char e[256];
+      std::snprintf(e, sizeof e, "{\"R\":%g,\"law_ns_per_evaluation\":%.6g}", R, law_ns(R));
+      out += e;
+    }
+    std::printf("{\"benchmark\":\"contact_law\",\"scheme\":\"%s\",\"limit_force\":%s,\"results\":[%s]}\n",
+                synchronized ? "synchronized" : "standard", limit_force ? "true" : "false", out.c_str());
+    return 0;
+  }
+
   std::string results;
   for (const double R : ratios) {
+    const double law_cost_ns = law_ns(R);
     std::vector<percolation::Fine> fines;
     std::string source;
     if (n_release > 0) {
@@ -176,12 +207,14 @@ int main(int argc, char** argv) {
                     "\"steps\":%zu,\"simulated_s\":%g,\"wall_s\":[%s],\"median_wall_s\":%.6g,\"fine_steps\":%llu,"
                     "\"fine_steps_per_second\":%.6g,\"fine_steps_per_second_per_core\":%.6g,\"trapped_fraction\":%.6g,"
                     "\"passed_fraction\":%.6g,\"slow_fraction\":%.6g,\"mean_depth_over_D\":%.6g,\"pair_evaluations\":%llu,"
-                    "\"contact_steps\":%llu,\"lookups\":%llu,\"frozen_steps\":%llu,\"fines_source\":\"%s\"}",
+                    "\"contact_steps\":%llu,\"lookups\":%llu,\"frozen_steps\":%llu,\"law_ns_per_evaluation\":%.6g,"
+                    "\"law_limit_s\":%.6g,\"fines_source\":\"%s\"}",
                     R, threads, R, threads, fines.size(), bed.size(), steps, time_s, walls_json.c_str(), median,
                     static_cast<unsigned long long>(counters.fine_steps), rate, rate / threads, trapped, passed, slow, depth,
                     static_cast<unsigned long long>(counters.pair_evaluations),
                     static_cast<unsigned long long>(counters.contact_steps),
                     static_cast<unsigned long long>(counters.rescans), static_cast<unsigned long long>(counters.frozen_steps),
+                    law_cost_ns, 1e-9 * law_cost_ns * static_cast<double>(counters.pair_evaluations) / threads,
                     source.c_str());
       if (!results.empty()) results += ",";
       results += entry;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -1175,6 +1176,46 @@ void FinesEngine::load_state(std::span<const std::uint8_t> bytes) {
   m.tortoises = std::move(tortoises);
   m.step = hdr.step;
   m.counters = hdr.counters;
+}
+
+double contact_law_seconds_per_evaluation(const EngineConfig& config, double bed_radius_m, double fine_radius_m,
+                                          std::size_t batch, std::size_t repetitions) {
+  if (batch == 0 || repetitions == 0) refuse("contact_law_seconds_per_evaluation: batch and repetitions must be > 0");
+  if (!(bed_radius_m > 0.0) || !(fine_radius_m > 0.0)) refuse("contact_law_seconds_per_evaluation: radii must be > 0");
+  Vectorization v = config.vectorization == Vectorization::automatic ? best_vectorization() : config.vectorization;
+  if (v > best_vectorization()) refuse("this processor lacks the requested vector instructions");
+  const Kernels k = pick_kernels(v, config.scheme, config.coulomb_limit, config.limit_force);
+  contact::HertzMindlinPair law = contact::make_hertz_mindlin_pair(config.bed_material, config.fine_material, config.coulomb_limit);
+  law.limit_force = config.limit_force;
+  law.tangential_damping = config.tangential_damping;
+  const double m = dem::sphere_mass(fine_radius_m, config.fine_material.density_kg_m3);
+  Batch b;
+  b.reserve(batch);
+  std::uint64_t h = 12345;
+  auto u = [&h] { return unit(h = splitmix64(h)); };  // in [0, 1)
+  for (std::size_t c = 0; c < batch; ++c) {
+    // A random direction from the bed sphere's centre to the fine's, at an overlap in [1e-4, 1e-3] r_f.
+    const double cz = 2.0 * u() - 1.0, phi = 6.283185307179586 * u(), sz = std::sqrt(1.0 - cz * cz);
+    const double dist = bed_radius_m + fine_radius_m * (1.0 - 1e-4 - 9e-4 * u());
+    b.a(Batch::DX)[c] = dist * sz * std::cos(phi);
+    b.a(Batch::DY)[c] = dist * sz * std::sin(phi);
+    b.a(Batch::DZ)[c] = dist * cz;
+    for (std::size_t a : {Batch::VX, Batch::VY, Batch::VZ}) b.a(a)[c] = 0.2 * u() - 0.1;
+    for (std::size_t a : {Batch::WX, Batch::WY, Batch::WZ}) b.a(a)[c] = (0.2 * u() - 0.1) / fine_radius_m;
+    b.a(Batch::RI)[c] = bed_radius_m;
+    b.a(Batch::RJ)[c] = fine_radius_m;
+    b.a(Batch::RS)[c] = contact::effective_radius(bed_radius_m, fine_radius_m);
+    b.a(Batch::MS)[c] = contact::effective_mass(std::numeric_limits<double>::infinity(), m);
+    for (std::size_t a : {Batch::HX, Batch::HY, Batch::HZ}) b.a(a)[c] = 0.0;
+  }
+  k.law(b, batch, law, config.dt_s);  // warm up (and the histories become those of a contact)
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t r = 0; r < repetitions; ++r) k.law(b, batch, law, config.dt_s);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double sink = 0.0;  // the results are used, so the loop cannot be dropped
+  for (std::size_t c = 0; c < batch; ++c) sink += b.a(Batch::FZ)[c];
+  if (!std::isfinite(sink)) refuse("contact_law_seconds_per_evaluation: the law gave non-finite forces");
+  return s / static_cast<double>(batch * repetitions);
 }
 
 Vec3 release_point(const bed::Box& box, const ReleaseLayer& layer, std::size_t fine, std::uint64_t draw,

@@ -263,6 +263,18 @@ TEST(PercolationEngine, RefusesBadInput) {
   EXPECT_THROW(percolation::FinesEngine(c.bed, c.fines, cfg), std::invalid_argument);
 }
 
+// The yardstick of the arithmetic limit: a time per evaluation that is positive and plausible
+// (a Hertz-Mindlin contact is ~100 flops and a square root: between 0.1 ns and 1 us on any
+// x86-64), and nonsense refused.
+TEST(PercolationEngine, ContactLawMicrobenchmark) {
+  const percolation::EngineConfig cfg;
+  const double s = percolation::contact_law_seconds_per_evaluation(cfg, 2.5e-3, 2.5e-3 / 6.0, 256, 20);
+  EXPECT_GT(s, 1e-10);
+  EXPECT_LT(s, 1e-6);
+  EXPECT_THROW(percolation::contact_law_seconds_per_evaluation(cfg, 2.5e-3, 4e-4, 0, 20), std::invalid_argument);
+  EXPECT_THROW(percolation::contact_law_seconds_per_evaluation(cfg, 2.5e-3, -4e-4, 16, 20), std::invalid_argument);
+}
+
 // ---- statistics ----
 
 std::vector<percolation::FineState> at_depths(const std::vector<double>& depths_over_D, double top, double D) {

@@ -212,6 +212,18 @@ class FinesEngine {
   std::unique_ptr<Impl> impl_;
 };
 
+// The cost of the contact law alone: the yardstick of a run's arithmetic limit (bench_percolate
+// --law; docs/percolation.md). The engine's own batched kernel (the instruction set
+// config.vectorization picks, the scheme, Coulomb limit and limit_force of config; the law of
+// config's bed and fine materials) runs `repetitions` times over one batch of `batch` fine-sphere
+// contacts (fine radius fine_radius_m on bed spheres of bed_radius_m, overlaps of 1e-4 to 1e-3 of
+// the fine's radius, speeds up to 0.1 m/s: a fine in a pocket), on the calling thread, data in
+// L1/L2. Returns wall seconds per evaluation (geometry, history update, force and torque of one
+// contact), without the gathering and scattering around it that the engine also pays.
+// Throws std::invalid_argument for batch == 0 or repetitions == 0.
+double contact_law_seconds_per_evaluation(const EngineConfig& config, double bed_radius_m, double fine_radius_m,
+                                          std::size_t batch, std::size_t repetitions);
+
 // N fines of the given radii (one per fine) released at rest at uniformly random points of the
 // layer: x, y over the box, centres in [z_lo + r, z_hi - r] (LIGGGHTS insert/pack all_in). Fine i
 // draws from its own stream (seed, i), so the layout does not depend on anything but these.
