@@ -8,7 +8,7 @@
 //   depth_tT.csv              the number distribution vs depth at T, with its normal and log-normal fits
 //   snapshot_tT.png           the paper's picture: fines as red dots in a side projection, the depth
 //                             distribution as a black curve (plots/percolation.py)
-//   fines_tT.vtp, bed.vtp     for ParaView (a series: File > Open the fines_t*.vtp group)
+//   fines_tT.vtp, bed.vtp     for ParaView; fines.pvd lists the fines_t*.vtp as one time series
 //   trapping.png              trapped and passed fractions against time
 //   exits.csv                 every fine that reached the floor: entry and exit times
 // Interruption: SIGINT and SIGTERM finish the step in progress, write checkpoint.json and
@@ -512,6 +512,17 @@ int run(PercolateOptions& o) {
   }
   io::write_csv(dir / "exits.csv", ex, {"fines that reached the floor: first entry into the bed and first exit"});
   if (!o.no_plot) run_plot_script("percolation.py", {"timeseries", dir.string()});
+  if (!o.no_vtk) {
+    // fines.pvd: the snapshots as one time series for ParaView (File > Open fines.pvd), those of
+    // an interrupted invocation included.
+    std::string pvd = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
+    for (double t : snapshot_times) {
+      const std::string file = fmt::format("fines_t{}.vtp", time_tag(t));
+      if (std::filesystem::exists(dir / file)) pvd += fmt::format("    <DataSet timestep=\"{}\" file=\"{}\"/>\n", t, file);
+    }
+    pvd += "  </Collection>\n</VTKFile>\n";
+    io::write_file_atomically(dir / "fines.pvd", pvd);
+  }
 
   const auto& last = recorder.series().back();
   const percolation::Velocities vel = recorder.velocities(final_state, o.dt);

@@ -76,6 +76,9 @@ class Contract(unittest.TestCase):
                 self.assertGreater(os.path.getsize(os.path.join(out, name)), 0, name)
             with open(os.path.join(out, "summary.json")) as f:
                 self.assertEqual(json.load(f)["n_fines"], 150)
+            # The .vtp series as one ParaView collection, in time order.
+            pvd = read(os.path.join(out, "fines.pvd"))
+            self.assertIn('<DataSet timestep="0.06" file="fines_t0.0600.vtp"/>', pvd)
             rows = [ln.split(",") for ln in read(os.path.join(out, "timeseries.csv")).splitlines() if not ln.startswith("#")]
             self.assertEqual(rows[0][:3], ["time_s", "trapped_fraction", "passed_fraction"])
             self.assertEqual(len(rows) - 1, 13)  # t = 0, 0.005, ..., 0.06
