@@ -815,10 +815,13 @@ void Simulation::forces(double history_dt_s, bool kick) {
   }
 }
 
-void Simulation::step() {
+int Simulation::step_team() const noexcept {
   // Small systems run on one thread: waking a team costs microseconds (far more on a loaded
   // machine), which a few hundred particles do not repay. Results do not depend on it.
-  const int team = mobile_.size() >= kMinParallelParticles ? threads() : 1;
+  return mobile_.size() >= kMinParallelParticles ? threads() : 1;
+}
+
+void Simulation::begin_step(int team) {
   reset_thread_slots(team);
   take_user_velocities();
   user_stale_ = true;
@@ -827,6 +830,36 @@ void Simulation::step() {
   // The walls move before the drift (which does not read them): one thread, no barrier.
   for (Wall& wall : walls_) wall.position_m += config_.dt_s * wall.velocity_m_s;
   for (std::size_t wi = 0; wi < walls_.size(); ++wi) planes_[wi] = plane_of(walls_[wi]);
+}
+
+void Simulation::team_phases(std::exception_ptr& failure) {
+  drift();
+  // Every thread reads the same slots after the drift's barrier, so all take the same branch;
+  // most steps need neither a sort nor a rebuild, and skip the single's barrier.
+  if (sort_due() || rebuild_due()) {
+#pragma omp single nowait
+    {
+      try {
+        refresh_neighbours();
+      } catch (...) {
+        failure = std::current_exception();
+      }
+    }
+    team_barrier();
+  }
+  if (!failure) forces(config_.dt_s, true);
+}
+
+void Simulation::end_step() {
+  const std::size_t bad = first_non_finite();
+  if (bad != std::numeric_limits<std::size_t>::max()) throw_non_finite(bad);
+  if (has_servo_) update_servos();
+  if (config_.blowup_window_steps > 0 && step_ % config_.blowup_window_steps == 0) check_energy();
+}
+
+void Simulation::step() {
+  const int team = step_team();
+  begin_step(team);
   if (team == 1) {
     // No parallel region: the phases are orphaned worksharing loops and run serially. A region
     // of one thread is not free: libgomp's barriers end in a futex wake, a system call, even for
@@ -837,36 +870,46 @@ void Simulation::step() {
   } else {
     std::exception_ptr failure;
 #pragma omp parallel num_threads(team)
-    {
-      drift();
-      // Every thread reads the same slots after the drift's barrier, so all take the same
-      // branch; most steps need neither a sort nor a rebuild, and skip the single's barrier.
-      if (sort_due() || rebuild_due()) {
-#pragma omp single nowait
-        {
-          try {
-            refresh_neighbours();
-          } catch (...) {
-            failure = std::current_exception();
-          }
-        }
-        team_barrier();
-      }
-      if (!failure) forces(config_.dt_s, true);
-    }
+    team_phases(failure);
     if (failure) std::rethrow_exception(failure);
   }
-  const std::size_t bad = first_non_finite();
-  if (bad != std::numeric_limits<std::size_t>::max()) throw_non_finite(bad);
-  if (has_servo_) update_servos();
-  if (config_.blowup_window_steps > 0 && step_ % config_.blowup_window_steps == 0) check_energy();
+  end_step();
 }
 
 void Simulation::run(std::size_t n_steps, const Observer& observer, std::size_t every) {
-  for (std::size_t s = 1; s <= n_steps; ++s) {
-    step();
-    if (observer && every > 0 && s % every == 0) observer(*this);
+  const int team = step_team();
+  if (team == 1 || n_steps < 2) {
+    for (std::size_t s = 1; s <= n_steps; ++s) {
+      step();
+      if (observer && every > 0 && s % every == 0) observer(*this);
+    }
+    return;
   }
+  // A team: one parallel region for all the steps (a region's fork and join cost two system
+  // calls per step in libgomp). Thread 0 runs what step() runs around the phases, and the
+  // observer, between two barriers; so an observer runs inside the region (its own OpenMP loops
+  // run on one thread). The same operations in the same order as step() after step().
+  std::exception_ptr failure;
+  begin_step(team);
+#pragma omp parallel num_threads(team)
+  {
+    for (std::size_t s = 1; s <= n_steps; ++s) {
+      team_phases(failure);
+      team_barrier();  // the particle loop's end
+      if (omp_get_thread_num() == 0 && !failure) {
+        try {
+          end_step();
+          if (observer && every > 0 && s % every == 0) observer(*this);
+          if (s < n_steps) begin_step(team);
+        } catch (...) {
+          failure = std::current_exception();
+        }
+      }
+      team_barrier();
+      if (failure) break;
+    }
+  }
+  if (failure) std::rethrow_exception(failure);
 }
 
 void Simulation::update_servos() {

@@ -61,6 +61,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <span>
 #include <vector>
@@ -225,6 +226,12 @@ class Simulation {
   // The phases of a step. Each is an orphaned OpenMP worksharing loop: called inside the step's
   // parallel region it is shared by the team, called outside (the constructor) it runs serially.
   void drift();
+  // step() in pieces, for run()'s one parallel region: begin_step and end_step on one thread,
+  // team_phases (drift, neighbours, forces) on the whole team.
+  int step_team() const noexcept;
+  void begin_step(int team);
+  void team_phases(std::exception_ptr& failure);
+  void end_step();
   bool sort_due() const noexcept;
   bool rebuild_due() const noexcept;  // after the drift
   void refresh_neighbours();          // one thread: sort, rebuild
