@@ -37,6 +37,10 @@ CLI::Validator nonnegative_finite();
 // directory is a UsageError; failing to create it is a runtime error.
 std::filesystem::path prepare_output_directory(const std::string& out);
 
+// The options every long run (dem, bed, percolate) shares: --threads, --resume, --json, --quiet.
+void add_long_run_options(CLI::App* app, int& threads, std::string& resume, bool& json, bool& quiet,
+                          const std::string& json_description = "Print one JSON object");
+
 // JSON null for non-finite values (JSON has no inf or NaN).
 nlohmann::json number_or_null(double value);
 

@@ -440,12 +440,7 @@ Subcommand add_bed_command(CLI::App& root) {
                                      "Number of spheres (scales the recipe's box, keeping its aspect ratio and sizes)")
                          ->check(CLI::PositiveNumber);
   o->seed_opt = app->add_option("--seed", o->seed, "Random seed (overrides the recipe's)")->check(CLI::NonNegativeNumber);
-  app->add_option("--threads", o->threads, "OpenMP threads (0: all; results do not depend on it)")
-      ->check(CLI::NonNegativeNumber)
-      ->default_val(0);
-  app->add_option("--resume", o->resume, "Continue from DIR/checkpoint.json, written when a run is interrupted (SIGINT/SIGTERM)");
-  app->add_flag("--json", o->json, "Print one JSON object (the summary)");
-  app->add_flag("--quiet", o->quiet, "No progress bar on standard error (it is drawn only when stderr is a terminal)");
+  add_long_run_options(app, o->threads, o->resume, o->json, o->quiet, "Print one JSON object (the summary)");
   return {app, [o] { return run(*o); }};
 }
 

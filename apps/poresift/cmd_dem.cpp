@@ -349,12 +349,7 @@ Subcommand add_dem_command(CLI::App& root) {
   o->time_opt = app->add_option("--time", o->time, "Total run length in simulated seconds (overrides the scene)")
                     ->check(nonnegative_finite());
   o->steps_opt->excludes(o->time_opt);
-  app->add_option("--threads", o->threads, "OpenMP threads (0: all; results do not depend on it)")
-      ->check(CLI::NonNegativeNumber)
-      ->default_val(0);
-  app->add_option("--resume", o->resume, "Continue from DIR/checkpoint.json, written when a run is interrupted (SIGINT/SIGTERM)");
-  app->add_flag("--json", o->json, "Print one JSON object");
-  app->add_flag("--quiet", o->quiet, "No progress bar on standard error (it is drawn only when stderr is a terminal)");
+  add_long_run_options(app, o->threads, o->resume, o->json, o->quiet);
   return {app, [o] { return run(*o); }};
 }
 

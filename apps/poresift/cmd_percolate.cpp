@@ -616,10 +616,6 @@ Subcommand add_percolate_command(CLI::App& root) {
   app->add_option("--time", o->time, "Simulated time [s]")->check(positive_finite())->default_val(1.5);
   app->add_option("--seed", o->seed, "Seed of the release positions (and of a size distribution)")->default_val(1);
   app->add_option("--out", o->out, "Output directory")->default_val("percolate-out");
-  app->add_flag("--json", o->json, "Print one JSON object");
-  app->add_option("--threads", o->threads, "OpenMP threads (0: all; results do not depend on it)")
-      ->check(CLI::NonNegativeNumber)
-      ->default_val(0);
   app->add_option("--layer", o->layer, "Release layer above the free surface, in units of D")->check(positive_finite())->default_val(2.0);
   app->add_option("--floor", o->floor, "At the floor: remove (counted as passed), reenter (released again at the top), wall")
       ->default_val("remove");
@@ -642,8 +638,7 @@ Subcommand add_percolate_command(CLI::App& root) {
   app->add_flag("--no-limit-force", o->no_limit_force, "Allow attractive normal forces (LIGGGHTS's default)");
   app->add_flag("--no-plot", o->no_plot, "No PNG figures (no matplotlib run)");
   app->add_flag("--no-vtk", o->no_vtk, "No .vtp files");
-  app->add_flag("--quiet", o->quiet, "No progress bar on standard error (drawn only when stderr is a terminal)");
-  app->add_option("--resume", o->resume, "Continue from DIR/checkpoint.json, written when a run is interrupted (SIGINT/SIGTERM)");
+  add_long_run_options(app, o->threads, o->resume, o->json, o->quiet);
   return {app, [o] { return run(*o); }};
 }
 

@@ -206,12 +206,7 @@ void read_output(const Reader& rd, const toml::table& root, BedOutput& out) {
 }  // namespace
 
 BedConfig parse_bed_config(std::string_view text, const std::filesystem::path& source) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source.string());
-  } catch (const toml::parse_error& e) {
-    throw InputError(source, e.source().begin.line, fmt::format("not valid TOML: {}", e.description()));
-  }
+  const toml::table root = detail::parse_toml_text(text, source);
   const Reader rd(source);
   rd.check_keys(root, "", {"bed", "size_distribution", "material", "settling", "compression", "fire", "output"});
   BedConfig c;

@@ -240,11 +240,7 @@ std::string derived_bed_recipe(const study::BedCase& bed, const std::filesystem:
 study::PaperPlan read_paper_plan(const std::filesystem::path& path) { return read(detail::parse_toml_file(path), path); }
 
 study::PaperPlan parse_paper_plan(std::string_view text, const std::filesystem::path& source) {
-  try {
-    return read(toml::parse(text, source.string()), source);
-  } catch (const toml::parse_error& e) {
-    throw InputError(source, e.source().begin.line, std::string(e.description()));
-  }
+  return read(detail::parse_toml_text(text, source), source);
 }
 
 }  // namespace poresift::io

@@ -493,12 +493,7 @@ void read_output(const Reader& rd, const toml::table& root, SceneConfig& s) {
 }  // namespace
 
 SceneConfig parse_scene_toml(std::string_view text, const std::filesystem::path& source) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source.string());
-  } catch (const toml::parse_error& e) {
-    throw InputError(source, e.source().begin.line, fmt::format("not valid TOML: {}", e.description()));
-  }
+  const toml::table root = detail::parse_toml_text(text, source);
   const Reader rd(source);
   rd.check_keys(root, "", {"simulation", "box", "materials", "groups", "walls", "particles", "output"});
   SceneConfig s;

@@ -166,12 +166,21 @@ class TomlReader {
   std::filesystem::path file_;
 };
 
-// Parses a whole file (InputError with the line of a syntax error).
+// Parses TOML text; `source` names it in messages (InputError with the line of a syntax error).
+inline toml::table parse_toml_text(std::string_view text, const std::filesystem::path& source) {
+  try {
+    return toml::parse(text, source.string());
+  } catch (const toml::parse_error& e) {
+    throw InputError(source, e.source().begin.line, fmt::format("not valid TOML: {}", e.description()));
+  }
+}
+
+// The same for a whole file.
 inline toml::table parse_toml_file(const std::filesystem::path& path) {
   try {
     return toml::parse_file(path.string());
   } catch (const toml::parse_error& e) {
-    throw InputError(path, e.source().begin.line, std::string(e.description()));
+    throw InputError(path, e.source().begin.line, fmt::format("not valid TOML: {}", e.description()));
   }
 }
 
