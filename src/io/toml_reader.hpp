@@ -177,6 +177,9 @@ inline toml::table parse_toml_text(std::string_view text, const std::filesystem:
 
 // The same for a whole file.
 inline toml::table parse_toml_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path, 0, "cannot open it: no such file (or not a regular file)");
   try {
     return toml::parse_file(path.string());
   } catch (const toml::parse_error& e) {
