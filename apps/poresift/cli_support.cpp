@@ -1,3 +1,4 @@
+#include <fstream>
 #include "cli_support.hpp"
 
 #include <unistd.h>
@@ -169,6 +170,16 @@ void add_long_run_options(CLI::App* app, int& threads, std::string& resume, bool
   app->add_option("--resume", resume, "Continue from DIR/checkpoint.json, written when a run is interrupted (SIGINT/SIGTERM)");
   app->add_flag("--json", json, json_description);
   app->add_flag("--quiet", quiet, "No progress bar on standard error (it is drawn only when stderr is a terminal)");
+}
+
+nlohmann::json read_checkpoint_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError(fmt::format("--resume: cannot open '{}'", path));
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError(fmt::format("--resume: '{}' is not a checkpoint.json ({})", path, e.what()));
+  }
 }
 
 }  // namespace poresift::cli

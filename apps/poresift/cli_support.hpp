@@ -41,6 +41,10 @@ std::filesystem::path prepare_output_directory(const std::string& out);
 void add_long_run_options(CLI::App* app, int& threads, std::string& resume, bool& json, bool& quiet,
                           const std::string& json_description = "Print one JSON object");
 
+// A checkpoint.json given to --resume, parsed; UsageError ("--resume: ...") if it cannot be
+// opened or is not JSON. The caller checks that it is its own kind of checkpoint.
+nlohmann::json read_checkpoint_json(const std::string& path);
+
 // JSON null for non-finite values (JSON has no inf or NaN).
 nlohmann::json number_or_null(double value);
 

@@ -149,14 +149,7 @@ bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
 
 bed::ProtocolCheckpoint read_checkpoint(const std::string& path, const io::BedConfig& config,
                                         const std::string& config_path) {
-  std::ifstream in(path);
-  if (!in) throw UsageError(fmt::format("--resume: cannot open '{}'", path));
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw UsageError(fmt::format("--resume: '{}' is not a checkpoint.json ({})", path, e.what()));
-  }
+  const nlohmann::json j = read_checkpoint_json(path);
   if (!j.contains("poresift_bed_checkpoint"))
     throw UsageError(fmt::format("--resume: '{}' is not a poresift bed checkpoint", path));
   const std::string protocol = config.protocol == io::BedProtocol::settling ? "settling" : "compression";

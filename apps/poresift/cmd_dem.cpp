@@ -143,14 +143,7 @@ void write_checkpoint(const std::filesystem::path& dir, const DemOptions& o, con
 // Applies a checkpoint's particles and walls to the scene; returns the step it was written at
 // and, in `state`, the dynamic state to restore once the simulation is built.
 std::size_t apply_checkpoint(const std::string& path, io::SceneConfig& s, dem::DynamicState& state) {
-  std::ifstream in(path);
-  if (!in) throw UsageError(fmt::format("--resume: cannot open '{}'", path));
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw UsageError(fmt::format("--resume: '{}' is not a checkpoint.json ({})", path, e.what()));
-  }
+  const nlohmann::json j = read_checkpoint_json(path);
   if (!j.contains("poresift_dem_checkpoint") || !j.contains("step") || !j.contains("particles") || !j.contains("walls"))
     throw UsageError(fmt::format("--resume: '{}' is not a poresift dem checkpoint (keys missing)", path));
   const auto step = j["step"].get<std::size_t>();

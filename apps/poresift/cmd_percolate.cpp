@@ -297,14 +297,7 @@ void write_checkpoint(const std::filesystem::path& dir, const nlohmann::json& id
 }
 
 Checkpoint read_checkpoint(const std::string& path, const nlohmann::json& identity) {
-  std::ifstream in(path);
-  if (!in) throw UsageError(fmt::format("--resume: cannot open '{}'", path));
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw UsageError(fmt::format("--resume: '{}' is not a checkpoint.json ({})", path, e.what()));
-  }
+  const nlohmann::json j = read_checkpoint_json(path);
   if (!j.contains("poresift_percolate_checkpoint") || !j.contains("run") || !j.contains("step"))
     throw UsageError(fmt::format("--resume: '{}' is not a poresift percolate checkpoint", path));
   for (const auto& [key, value] : identity.items()) {
