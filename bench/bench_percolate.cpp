@@ -15,6 +15,7 @@
 //          --fines N --seed S (release N fines in the deck's layer instead of reading the dump)
 //          --tile K (the bed repeated K x K times in x and y, e.g. 2: 20D x 20D, 7200 spheres)
 //          --scheme standard|synchronized  --limit-force  --exact  --block N
+//          --skin F --cell F (the bed index's skin and cell edge in units of D; engine defaults 0.2, 0.3)
 //          --law-only (only the contact-law microbenchmark below, no runs)
 // Each result also carries the cost of one contact-law evaluation on one core (law_ns_per_evaluation:
 // percolation::contact_law_seconds_per_evaluation, the engine's own vectorised kernel, median of 5)
@@ -75,6 +76,7 @@ int main(int argc, char** argv) {
   std::vector<double> ratios{6, 7}, thread_counts{1, 2};
   double time_s = 1.0;
   int reps = 3, tile = 1, block = 0;
+  double skin_over_D = 0.0, cell_over_D = 0.0;  // the engine defaults unless given
   std::size_t n_release = 0;
   std::uint64_t seed = 1;
   bool synchronized = false, limit_force = false, exact = false, law_only = false;
@@ -97,6 +99,8 @@ int main(int argc, char** argv) {
     else if (a == "--seed") seed = std::strtoull(next().c_str(), nullptr, 10);
     else if (a == "--tile") tile = std::atoi(next().c_str());
     else if (a == "--block") block = std::atoi(next().c_str());
+    else if (a == "--skin") skin_over_D = std::atof(next().c_str());
+    else if (a == "--cell") cell_over_D = std::atof(next().c_str());
     else if (a == "--scheme") synchronized = next() == "synchronized";
     else if (a == "--limit-force") limit_force = true;
     else if (a == "--exact") exact = true;
@@ -172,6 +176,8 @@ int main(int argc, char** argv) {
         cfg.floor_mode = percolation::FloorMode::wall;  // the deck's fix wall/gran
         if (exact) cfg.rest_window_steps = 0;
         if (block > 0) cfg.block_size = static_cast<std::size_t>(block);
+        if (skin_over_D > 0.0) cfg.skin_m = skin_over_D * D;
+        if (cell_over_D > 0.0) cfg.cell_m = cell_over_D * D;
         percolation::FinesEngine engine(bed, fines, cfg);
         percolation::PercolationRecorder rec(engine, 0.005);
         const std::size_t chunk = 1000;  // a sample every 5 ms, as `poresift percolate` does

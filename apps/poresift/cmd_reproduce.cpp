@@ -239,7 +239,9 @@ Schedule schedule(const study::PaperPlan& plan, const ReproduceOptions& o, const
     add_job(s.runs.cases.size() - 1, args, after);
   }
   for (const auto& f : plan.fines) {
-    const CaseRun& bed = s.runs.cases[bed_index.at(f.bed)];
+    // A copy: the push_back below may move the cases, and a reference would then dangle (it did:
+    // a fines run waited on a garbage job index and never started).
+    const CaseRun bed = s.runs.cases[bed_index.at(f.bed)];
     const double time = o.quick ? f.time_s * plan.quick.time_factor : f.time_s;
     const std::size_t n = o.quick ? std::min(f.fines, plan.quick.fines) : f.fines;
     std::vector<std::string> args{"percolate", "--bed",      (bed.entry / "bed.csv").string(),

@@ -44,6 +44,9 @@ PoolResult run_jobs(const std::vector<ChildJob>& jobs, std::size_t parallel, con
                     std::vector<ChildOutcome>& outcomes) {
   using clock = std::chrono::steady_clock;
   enum class State { waiting, running, succeeded, failed };
+  for (const ChildJob& j : jobs)
+    for (const std::size_t d : j.after)
+      if (d >= jobs.size()) throw std::logic_error(fmt::format("run_jobs: a job waits on job {} of {}", d, jobs.size()));
   std::vector<State> state(jobs.size(), State::waiting);
   outcomes.assign(jobs.size(), ChildOutcome{});
   std::map<pid_t, std::pair<std::size_t, clock::time_point>> running;

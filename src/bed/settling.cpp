@@ -57,11 +57,15 @@ std::string stage_name(const SettlingStage& s, std::size_t index) {
 
 std::vector<SettlingStage> SettlingOptions::default_settling_stages() {
   // Stage 1 only has to bring the bed to rest in its final structure: loose criteria. Stage 2
-  // makes it static at the stiff spring.
+  // makes it static at the stiff spring. KE / E_ref < 1e-4 (an rms speed of ~3 mm/s, with the
+  // displacement test holding 99.9 % of the load-bearing spheres to 0.5 mm/s): at w = 0.5 the
+  // damped stage ran another 0.84 s (84,000 steps) from there to 1e-6 and changed nothing
+  // (15,000 spheres: phi 0.6667596 vs 0.6667597, 142,989 vs 142,986 throats, R at P_p = 0.999
+  // 11.485 vs 11.488; 287 s instead of 433 s on 2 threads; docs/beds.md).
   SettlingStage soft;
   soft.normal_stiffness_n_m = 1e4;
   soft.relaxation = Relaxation::damped;
-  soft.criteria.kinetic_energy_ratio = 1e-6;
+  soft.criteria.kinetic_energy_ratio = 1e-4;
   soft.criteria.unbalanced_force_ratio = 1e-2;
   soft.criteria.displacement_over_D = 1e-3;
   soft.criteria.moving_fraction = 1e-3;

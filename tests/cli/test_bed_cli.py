@@ -3,30 +3,19 @@ Usage: test_bed_cli.py PATH_TO_PORESIFT PATH_TO_STUDIES_BEDS"""
 import json
 import os
 import signal
-import subprocess
 import sys
 import tempfile
 import time
 import unittest
 
-EXE = None
+import cli_common
+from cli_common import run, run_json, start
 BEDS = None
 
 SUMMARY_KEYS = ("n_particles", "packing_fraction", "height", "mean_overlap", "max_overlap", "coordination",
                 "stress", "wall_pressure", "protocol", "seed")
 
 
-def run(*args, timeout=120):
-    p = subprocess.run([EXE, *args], capture_output=True, text=True, timeout=timeout)
-    return p.returncode, p.stdout, p.stderr
-
-
-def run_json(*args):
-    code, out, err = run(*args, "--json")
-    assert code == 0, f"exit {code}: {err}"
-    lines = out.strip().splitlines()
-    assert len(lines) == 1, f"expected one JSON line, got {out!r}"
-    return json.loads(lines[0])
 
 
 def recipe(name):
@@ -143,7 +132,7 @@ class BedCli(unittest.TestCase):
 
     def interrupt(self, args, out, signo, after_s):
         """Starts `poresift *args --out out`, sends signo after after_s seconds; returns (code, stderr)."""
-        p = subprocess.Popen([EXE, *args, "--out", out], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        p = start(*args, "--out", out)
         time.sleep(after_s)
         p.send_signal(signo)
         _, err = p.communicate(timeout=120)
@@ -194,6 +183,6 @@ class BedCli(unittest.TestCase):
         self.check_interrupt_and_rerun("ls-E1e9-P1e3.toml", 1500, signal.SIGTERM, 1.0)
 
 if __name__ == "__main__":
-    EXE = os.path.abspath(sys.argv.pop(1))
+    cli_common.take_executable()
     BEDS = os.path.abspath(sys.argv.pop(1))
     unittest.main()

@@ -1,27 +1,14 @@
 """The command line's machine-readable contract (issue: Foundation). Standard library only.
 Usage: test_cli.py PATH_TO_PORESIFT"""
 import json
-import math
 import os
-import subprocess
-import sys
 import tempfile
 import unittest
 
-EXE = None
+import cli_common
+from cli_common import run, run_json, start
 
 
-def run(*args):
-    p = subprocess.run([EXE, *args], capture_output=True, text=True, timeout=60)
-    return p.returncode, p.stdout, p.stderr
-
-
-def run_json(*args):
-    code, out, err = run(*args, "--json")
-    assert code == 0, f"exit {code}: {err}"
-    lines = out.strip().splitlines()
-    assert len(lines) == 1, f"expected one JSON line, got {out!r}"
-    return json.loads(lines[0])
 
 
 class Threshold(unittest.TestCase):
@@ -318,6 +305,7 @@ class Dem(unittest.TestCase):
             j1 = run_json("dem", self.scene(d), "--out", out1, "--threads", "1")
             with open(os.path.join(out, "final.csv")) as a, open(os.path.join(out1, "final.csv")) as b:
                 self.assertEqual(a.read(), b.read())
+            self.assertEqual(j1["kinetic_energy"], j["kinetic_energy"])
             j2 = run_json("dem", self.scene(d), "--out", out1, "--steps", "20")
             self.assertEqual(j2["steps"], 20)
 
@@ -327,8 +315,7 @@ class Dem(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             out = os.path.join(d, "out")
             scene = self.scene(d, TINY_SCENE.replace("steps = 300", "steps = 100000000").replace("vtk_every = 100", "vtk_every = 0"))
-            p = subprocess.Popen([EXE, "dem", scene, "--out", out, "--quiet"], stdout=subprocess.PIPE,
-                                 stderr=subprocess.PIPE, text=True)
+            p = start("dem", scene, "--out", out, "--quiet")
             time.sleep(0.7)
             p.send_signal(signal.SIGTERM)
             _, err = p.communicate(timeout=30)
@@ -365,5 +352,5 @@ class Dem(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    EXE = os.path.abspath(sys.argv.pop(1))
+    cli_common.take_executable()
     unittest.main(verbosity=1)

@@ -5,26 +5,14 @@ import json
 import os
 import random
 import signal
-import subprocess
-import sys
 import tempfile
 import time
 import unittest
 
-EXE = None
+import cli_common
+from cli_common import run, run_json, start
 
 
-def run(*args, timeout=120):
-    p = subprocess.run([EXE, *args], capture_output=True, text=True, timeout=timeout)
-    return p.returncode, p.stdout, p.stderr
-
-
-def run_json(*args):
-    code, out, err = run(*args, "--json")
-    assert code == 0, f"exit {code}: {err}"
-    lines = out.strip().splitlines()
-    assert len(lines) == 1, f"expected one JSON line, got {out!r}"
-    return json.loads(lines[0])
 
 
 def lattice_bed(path, n=6, layers=3, periodic="xy", seed=3):
@@ -113,8 +101,7 @@ class Resume(unittest.TestCase):
             out = os.path.join(d, "out")
             common = ["percolate", "--bed", bed, "--R", "6.5", "--fines", "200", "--no-plot", "--no-vtk", "--quiet",
                       "--sample-interval", "0.001"]
-            p = subprocess.Popen([EXE, *common, "--time", "60", "--out", out], stdout=subprocess.PIPE,
-                                 stderr=subprocess.PIPE, text=True)
+            p = start(*common, "--time", "60", "--out", out)
             time.sleep(1.5)
             p.send_signal(signal.SIGTERM)
             _, err = p.communicate(timeout=60)
@@ -184,5 +171,5 @@ class BadInput(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    EXE = os.path.abspath(sys.argv.pop(1))
+    cli_common.take_executable()
     unittest.main(verbosity=1)

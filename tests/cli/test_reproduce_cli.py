@@ -5,13 +5,12 @@ import glob
 import json
 import os
 import signal
-import subprocess
-import sys
 import tempfile
 import time
 import unittest
 
-EXE = None
+import cli_common
+from cli_common import run, start
 
 # Claims the reduced-size run must confirm (the list): section id -> claim text.
 REQUIRED_CLAIMS = {
@@ -23,18 +22,13 @@ REQUIRED_CLAIMS = {
 }
 
 
-def run(*args, timeout=600):
-    p = subprocess.run([EXE, *args], capture_output=True, text=True, timeout=timeout)
-    return p.returncode, p.stdout, p.stderr
-
 
 class Reproduce(unittest.TestCase):
     def test_interrupt_resume_report_and_cache(self):
         with tempfile.TemporaryDirectory() as d:
             out = os.path.join(d, "rep")
             # Interrupted once enough cases are finished: exit 130, finished work kept.
-            p = subprocess.Popen([EXE, "reproduce", "--quick", "--out", out, "--quiet"],
-                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            p = start("reproduce", "--quick", "--out", out, "--quiet")
             deadline = time.time() + 300
             while time.time() < deadline and p.poll() is None:
                 if len(glob.glob(os.path.join(out, "cache-quick", "*", "complete"))) >= 4:
@@ -51,7 +45,7 @@ class Reproduce(unittest.TestCase):
 
             # Resumed: the finished cases are reused, the rest run, the report is written.
             t0 = time.time()
-            code, stdout, err = run("reproduce", "--quick", "--out", out, "--quiet", "--json")
+            code, stdout, err = run("reproduce", "--quick", "--out", out, "--quiet", "--json", timeout=600)
             self.assertEqual(code, 0, err)
             j = json.loads(stdout.strip().splitlines()[-1])
             self.assertGreaterEqual(j["cases_cached"], finished)
@@ -82,7 +76,7 @@ class Reproduce(unittest.TestCase):
 
             # A rerun reuses everything (seconds, not minutes) and gives the same numbers.
             t0 = time.time()
-            code, stdout, err = run("reproduce", "--quick", "--out", out, "--quiet", "--json", "--no-plot")
+            code, stdout, err = run("reproduce", "--quick", "--out", out, "--quiet", "--json", "--no-plot", timeout=600)
             self.assertEqual(code, 0, err)
             j2 = json.loads(stdout.strip().splitlines()[-1])
             self.assertEqual(j2["cases_cached"], j2["cases"])
@@ -97,7 +91,7 @@ class Reproduce(unittest.TestCase):
                 f.write('[[section]]\nid = "x"\ntitle = "t"\n[[section.number]]\nquantity = "q"\n'
                         'ours = "{nobed:Pp(6)}"\npaper = 1\ntolerance = 0\n')
             out = os.path.join(d, "out")
-            code, stdout, err = run("reproduce", "--plan", plan, "--out", out)
+            code, stdout, err = run("reproduce", "--plan", plan, "--out", out, timeout=600)
             self.assertEqual(code, 2, err)
             self.assertIn("plan.toml:6:", err)
             self.assertIn("no bed or fines case is named 'nobed'", err)
@@ -106,5 +100,5 @@ class Reproduce(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    EXE = sys.argv.pop(1)
+    cli_common.take_executable()
     unittest.main(verbosity=2)

@@ -32,7 +32,7 @@
 // Skin: skin_over_D x D.
 //
 // Static (equilibrium.hpp), the stages' defaults:
-//   settle:  KE / (sum m g D) < 1e-6, unbalanced-force ratio < 1e-2, at most 0.1 % of the
+//   settle:  KE / (sum m g D) < 1e-4, unbalanced-force ratio < 1e-2, at most 0.1 % of the
 //            load-bearing spheres moving more than 1e-3 D in 0.01 s;
 //   stiffen: KE / (sum m g D) < 1e-6 (rms speed ~0.3 mm/s), unbalanced-force ratio < 1e-4, at
 //            most 0.1 % moving more than 1e-4 D in 0.002 s.
