@@ -99,8 +99,16 @@ int main(int argc, char** argv) {
     else if (a == "--seed") seed = std::strtoull(next().c_str(), nullptr, 10);
     else if (a == "--tile") tile = std::atoi(next().c_str());
     else if (a == "--block") block = std::atoi(next().c_str());
-    else if (a == "--skin") skin_over_D = std::atof(next().c_str());
-    else if (a == "--cell") cell_over_D = std::atof(next().c_str());
+    else if (a == "--skin" || a == "--cell") {
+      const std::string v = next();
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(x > 0.0) || !std::isfinite(x)) {
+        std::fprintf(stderr, "bench_percolate: %s needs a positive number (in units of D), got '%s'\n", a.c_str(), v.c_str());
+        return 2;
+      }
+      (a == "--skin" ? skin_over_D : cell_over_D) = x;
+    }
     else if (a == "--scheme") synchronized = next() == "synchronized";
     else if (a == "--limit-force") limit_force = true;
     else if (a == "--exact") exact = true;

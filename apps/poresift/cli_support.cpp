@@ -1,4 +1,3 @@
-#include <fstream>
 #include "cli_support.hpp"
 
 #include <unistd.h>
@@ -8,6 +7,7 @@
 #include <chrono>
 #include <csignal>
 #include <cmath>
+#include <fstream>
 #include <iostream>
 
 #include <fmt/format.h>
