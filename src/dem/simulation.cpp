@@ -101,6 +101,7 @@ Simulation::Simulation(Particles particles, std::vector<contact::Material> mater
   // no displacement (dt = 0).
   reset_thread_slots(1);
   for (std::size_t wi = 0; wi < walls_.size(); ++wi) planes_[wi] = plane_of(walls_[wi]);
+  prepare_split(1);
   forces(0.0, false);
   if (const std::size_t bad = first_non_finite(); bad != std::numeric_limits<std::size_t>::max()) throw_non_finite(bad);
   window_reference_j_ = std::max({kinetic_energy().total(), elastic_energy(), energy_floor_j()});
@@ -201,6 +202,8 @@ void Simulation::validate_and_prepare() {
 
   // Masses and the moving set; frozen particles hold still.
   contact_mass_.resize(n);
+  half_step_velocity_.assign(n, Vec3{});
+  half_step_angular_velocity_.assign(n, Vec3{});
   inv_mass_.resize(n);
   inv_inertia_.resize(n);
   mobile_.clear();
@@ -435,11 +438,10 @@ std::size_t Simulation::first_non_finite() const noexcept {
 }
 
 void Simulation::resize_pair_arrays() {
+  split_team_ = 0;  // new pairs or new particle slots
   // resize keeps capacity: after the first few builds no allocation happens here.
   const std::size_t n_pairs = neighbors_.pair_count();
   pair_force_.resize(n_pairs);
-  pair_torque_i_.resize(n_pairs);
-  pair_torque_j_.resize(n_pairs);
   pair_touching_.resize(n_pairs);
   pair_effective_radius_.resize(n_pairs);
   pair_effective_mass_.resize(n_pairs);
@@ -456,8 +458,125 @@ void Simulation::resize_pair_arrays() {
   }
 }
 
+void Simulation::prepare_split(int team) {
+  const std::size_t n = particles_.size();
+  const std::size_t n_pairs = neighbors_.pair_count();
+  const auto t_count = static_cast<std::size_t>(std::max(team, 1));
+  const std::uint32_t* head = neighbors_.head().data();
+  const std::uint32_t* pj = neighbors_.neighbors().data();
+  // Thread t owns the rows (particles) [row_cut_[t], row_cut_[t + 1]) and their pairs; a pair
+  // whose j another thread owns is evaluated by both (the owner of j keeps its own copy of the
+  // spring). The cuts balance an estimate of each thread's work in a step, from the contacts of
+  // the last evaluation (relative costs measured on the settling benchmark: a pair's distance
+  // test 4, its contact law 18 more, a moving particle's drift, walls and kick 18, a wall contact
+  // 30 more; an incoming pair twice a pair's test, its cache lines being another core's).
+  // The split changes no result (pair_forces), only who does what.
+  constexpr std::uint64_t kTest = 4, kLaw = 18, kParticle = 18, kWallContact = 30, kIncomingTest = 8;
+  const std::uint8_t* touching = pair_touching_.data();
+  const std::size_t n_walls = walls_.size();
+  std::vector<std::uint64_t> work_before(n + 1, 0);  // the rows' work up to row p
+  for (std::size_t p = 0; p < n; ++p) {
+    std::uint64_t row = 0;
+    for (std::uint32_t k = head[p]; k < head[p + 1]; ++k) row += kTest + (touching[k] ? kLaw : 0);
+    if (!particles_.frozen(p)) {
+      row += kParticle;
+      for (std::size_t wi = 0; wi < n_walls; ++wi) row += wall_touching_[p * n_walls + wi] ? kWallContact : 0;
+    }
+    work_before[p + 1] = work_before[p] + row;
+  }
+  const auto cut_rows = [&](const auto& target) {
+    row_cut_.assign(t_count + 1, static_cast<std::uint32_t>(n));
+    pair_cut_.assign(t_count + 1, n_pairs);
+    row_cut_[0] = 0;
+    pair_cut_[0] = 0;
+    for (std::size_t t = 1; t < t_count; ++t) {
+      const std::size_t row = static_cast<std::size_t>(
+          std::lower_bound(work_before.begin(), work_before.end(), target(t)) - work_before.begin());
+      row_cut_[t] = static_cast<std::uint32_t>(std::clamp<std::size_t>(row, row_cut_[t - 1], n));
+      pair_cut_[t] = head[row_cut_[t]];
+    }
+  };
+  const auto owner_of = [&](std::uint32_t p) {
+    std::size_t t = 0;
+    while (p >= row_cut_[t + 1]) ++t;
+    return t;
+  };
+  std::vector<std::size_t> incoming_count(t_count + 1, 0);
+  std::vector<std::uint64_t> incoming_work(t_count + 1, 0);
+  const auto count_incoming = [&] {
+    std::fill(incoming_count.begin(), incoming_count.end(), 0);
+    std::fill(incoming_work.begin(), incoming_work.end(), 0);
+    for (std::size_t t = 0; t < t_count; ++t) {
+      for (std::size_t k = pair_cut_[t]; k < pair_cut_[t + 1]; ++k) {
+        if (pj[k] < row_cut_[t + 1]) continue;
+        const std::size_t o = owner_of(pj[k]);
+        ++incoming_count[o];
+        incoming_work[o] += kIncomingTest + (touching[k] ? kLaw : 0);
+      }
+    }
+  };
+  // Equal shares of the rows' work first; then again with each thread's incoming pairs as its work.
+  const std::uint64_t rows_work = work_before[n];
+  cut_rows([&](std::size_t t) { return rows_work * t / t_count; });
+  if (t_count > 1) {
+    count_incoming();
+    std::uint64_t total = rows_work;
+    for (std::size_t t = 0; t < t_count; ++t) total += incoming_work[t];
+    cut_rows([&](std::size_t t) {
+      std::uint64_t before = 0;
+      for (std::size_t u = 0; u < t; ++u) before += incoming_work[u];
+      const std::uint64_t want = total * t / t_count;
+      return want > before ? want - before : 0;
+    });
+  }
+  mobile_cut_.assign(t_count + 1, mobile_.size());
+  mobile_cut_[0] = 0;
+  for (std::size_t t = 1; t < t_count; ++t)
+    mobile_cut_[t] = static_cast<std::size_t>(std::lower_bound(mobile_.begin(), mobile_.end(), row_cut_[t]) - mobile_.begin());
+  // Each thread's doubled pairs, in increasing k, with its copies of their springs.
+  count_incoming();
+  incoming_cut_.assign(t_count + 1, 0);
+  for (std::size_t t = 0; t < t_count; ++t) incoming_cut_[t + 1] = incoming_cut_[t] + incoming_count[t];
+  incoming_.resize(incoming_cut_[t_count]);
+  incoming_history_.resize(incoming_.size());
+  incoming_touching_.resize(incoming_.size());
+  std::vector<std::size_t> fill(incoming_cut_.begin(), incoming_cut_.end() - 1);
+  const Vec3* hist = neighbors_.history().data();
+  for (std::size_t t = 0; t < t_count; ++t) {
+    for (std::size_t k = pair_cut_[t]; k < pair_cut_[t + 1]; ++k) {
+      if (pj[k] < row_cut_[t + 1]) continue;
+      const std::size_t c = fill[owner_of(pj[k])]++;
+      incoming_[c] = static_cast<std::uint32_t>(k);
+      incoming_history_[c] = hist[k];
+      incoming_touching_[c] = pair_touching_[k];
+    }
+  }
+  // The velocities the pair loops read while their owners kick them.
+  if (t_count > 1) {
+    half_step_velocity_ = particles_.velocity_m_s;
+    half_step_angular_velocity_ = particles_.angular_velocity_rad_s;
+  }
+  // The sums start from gravity (after a sort they hold other slots' values).
+  const Vec3 g = config_.gravity_m_s2;
+  for (std::size_t p = 0; p < n; ++p) {
+    accumulated_force_[p] = particles_.mass_kg[p] * g;
+    accumulated_torque_[p] = Vec3{};
+  }
+  split_team_ = team;
+}
+
+std::pair<std::size_t, std::size_t> Simulation::mobile_share() const noexcept {
+  const auto team = static_cast<std::size_t>(omp_get_num_threads());
+  const auto me = static_cast<std::size_t>(omp_get_thread_num());
+  // The first drift of a run on a new team comes before its split.
+  if (static_cast<std::size_t>(split_team_) != team) {
+    const std::size_t n = mobile_.size();
+    return {n * me / team, n * (me + 1) / team};
+  }
+  return {mobile_cut_[me], mobile_cut_[me + 1]};
+}
+
 void Simulation::drift() {
-  const std::size_t n_mobile = mobile_.size();
   const std::uint32_t* movers = mobile_.data();
   Vec3* x = particles_.position_m.data();
   Vec3* v = particles_.velocity_m_s.data();
@@ -474,11 +593,19 @@ void Simulation::drift() {
   const double half_dt = 0.5 * dt;
   const MinimumImage image = image_;
   double max_d2 = 0.0;
-#pragma omp for schedule(static) nowait
-  for (std::size_t s = 0; s < n_mobile; ++s) {
+  const auto [s_begin, s_end] = mobile_share();
+  // A team's pair loops read these copies (prepare_split).
+  const bool copy = omp_get_num_threads() > 1;
+  Vec3* v_half = half_step_velocity_.data();
+  Vec3* w_half = half_step_angular_velocity_.data();
+  for (std::size_t s = s_begin; s < s_end; ++s) {
     const std::uint32_t p = movers[s];
     v[p] += (half_dt * inv_m[p]) * force[p];
     w[p] += (half_dt * inv_i[p]) * torque[p];
+    if (copy) {
+      v_half[p] = v[p];
+      w_half[p] = w[p];
+    }
     Vec3& xp = x[p];
     xp += dt * v[p];
     if (px) wrap_coordinate(xp.x, lo.x, len.x);
@@ -570,19 +697,14 @@ void contact_batch(ContactBatch& b, std::size_t count, const Pair& law, double d
 }  // namespace
 
 template <class Pair>
-void Simulation::pair_forces(const std::vector<Pair>& table, double history_dt_s) {
-  const std::size_t n_pairs = neighbors_.pair_count();
+void Simulation::pair_forces(const std::vector<Pair>& table, double history_dt_s, bool kick) {
   const std::uint32_t* pi = neighbors_.first().data();
   const std::uint32_t* pj = neighbors_.neighbors().data();
   Vec3* hist = neighbors_.history().data();
   const Vec3* x = particles_.position_m.data();
-  const Vec3* v = particles_.velocity_m_s.data();
-  const Vec3* w = particles_.angular_velocity_rad_s.data();
   const double* r = particles_.radius_m.data();
   const std::uint32_t* mat = particles_.material.data();
   Vec3* fk = pair_force_.data();
-  Vec3* ti = pair_torque_i_.data();
-  Vec3* tj = pair_torque_j_.data();
   std::uint8_t* touching = pair_touching_.data();
   const double* r_star = pair_effective_radius_.data();
   const double* m_star = pair_effective_mass_.data();
@@ -591,41 +713,43 @@ void Simulation::pair_forces(const std::vector<Pair>& table, double history_dt_s
   const MinimumImage image = image_;
   const contact::TangentialScheme scheme = config_.scheme;
 
-  // The static schedule by hand (the batches need the end of this thread's range).
-  const auto team = static_cast<std::size_t>(omp_get_num_threads());
+  // This thread's rows (prepare_split ran for this team: step() and team_phases see to it).
   const auto me = static_cast<std::size_t>(omp_get_thread_num());
-  const std::size_t begin = n_pairs * me / team, end = n_pairs * (me + 1) / team;
+  const bool team = omp_get_num_threads() > 1;
+  const std::uint32_t own_end = row_cut_[me + 1];
+  // Another thread kicks its particles while this one reads them: a team reads the half-step
+  // copies the drift wrote (one thread finishes each particle after its last pair).
+  const Vec3* v = team ? half_step_velocity_.data() : particles_.velocity_m_s.data();
+  const Vec3* w = team ? half_step_angular_velocity_.data() : particles_.angular_velocity_rad_s.data();
+  // Each particle's contact forces are summed by the thread that owns it, in pair order, so
+  // that every team size gives the bits one thread gives: first the pairs of earlier threads'
+  // rows that end on its particles (incoming_, evaluated again here, as LAMMPS does across
+  // processors with `newton off`), then its own rows. So no thread waits for another's sums.
+  Vec3* acc_f = accumulated_force_.data();
+  Vec3* acc_t = accumulated_torque_.data();
+  Vec3* in_hist = incoming_history_.data();
+  std::uint8_t* in_touching = incoming_touching_.data();
+  bool incoming = false;  // what the batch holds: slots of incoming_, or pair indices
+  const auto deposit = [&](std::uint32_t slot, const Vec3& xi, const Vec3& f, const Vec3& t_i, const Vec3& t_j) {
+    if (incoming) {
+      in_hist[slot] = xi;
+      const std::uint32_t j = pj[incoming_[slot]];
+      acc_f[j] -= f;
+      acc_t[j] += t_j;
+      return;
+    }
+    hist[slot] = xi;
+    fk[slot] = f;  // what love_weber_stress reads
+    if (const std::uint32_t j = pj[slot]; j < own_end) {
+      acc_f[j] -= f;
+      acc_t[j] += t_j;
+    }
+    acc_f[pi[slot]] += f;
+    acc_t[pi[slot]] += t_i;
+  };
   ContactBatch batch;
   std::size_t count = 0;
   std::size_t batch_law = 0;
-  // One thread sums each particle's contact forces here, in pair order, which is exactly the
-  // order of the per-particle gather of particle_forces (for p: the pairs (i < p, p) by
-  // increasing i, then (p, j > p) by increasing j), so both give the same bits; a team writes
-  // per-pair results and gathers, since two threads may touch the same particle.
-  const bool accumulate = team == 1;
-  Vec3* acc_f = accumulated_force_.data();
-  Vec3* acc_t = accumulated_torque_.data();
-  if (accumulate) {
-    const double* mass = particles_.mass_kg.data();
-    const Vec3 g = config_.gravity_m_s2;
-    for (std::size_t p = 0; p < particles_.size(); ++p) {
-      acc_f[p] = mass[p] * g;
-      acc_t[p] = Vec3{};
-    }
-  }
-  const auto deposit = [&](std::uint32_t k, const Vec3& xi, const Vec3& f, const Vec3& t_i, const Vec3& t_j) {
-    hist[k] = xi;
-    fk[k] = f;  // also what love_weber_stress reads
-    if (accumulate) {
-      acc_f[pj[k]] -= f;
-      acc_t[pj[k]] += t_j;
-      acc_f[pi[k]] += f;
-      acc_t[pi[k]] += t_i;
-    } else {
-      ti[k] = t_i;
-      tj[k] = t_j;
-    }
-  };
   const auto flush = [&] {
     using contact::CoulombLimit;
     using contact::TangentialScheme;
@@ -664,26 +788,28 @@ void Simulation::pair_forces(const std::vector<Pair>& table, double history_dt_s
               {batch.tix[c], batch.tiy[c], batch.tiz[c]}, {batch.tjx[c], batch.tjy[c], batch.tjz[c]});
     count = 0;
   };
-  for (std::size_t k = begin; k < end; ++k) {
+  // Pair k (slot: where its spring lives) into the batch if it touches; no force, no history if
+  // not (LIGGGHTS surfacesClose).
+  const auto visit = [&](std::size_t k, std::uint32_t slot, Vec3* spring, std::uint8_t& touches) {
     const std::uint32_t i = pi[k];
     const std::uint32_t j = pj[k];
     const Vec3 d = image(x[j] - x[i]);
     const double r_sum = r[i] + r[j];
-    if (norm2(d) >= r_sum * r_sum) {  // not touching: no force, no history (LIGGGHTS surfacesClose)
-      if (touching[k]) {
-        hist[k] = Vec3{};
-        touching[k] = 0;
+    if (norm2(d) >= r_sum * r_sum) {
+      if (touches) {
+        *spring = Vec3{};
+        touches = 0;
       }
-      continue;
+      return;
     }
-    touching[k] = 1;
+    touches = 1;
     const std::size_t law = mat[i] * nm + mat[j];
     if (law != batch_law) {
       if (count > 0) flush();
       batch_law = law;
     }
     const Vec3 v_lin = v[i] - v[j];
-    batch.pair[count] = static_cast<std::uint32_t>(k);
+    batch.pair[count] = slot;
     batch.dx[count] = d.x;
     batch.dy[count] = d.y;
     batch.dz[count] = d.z;
@@ -700,22 +826,26 @@ void Simulation::pair_forces(const std::vector<Pair>& table, double history_dt_s
     batch.rj[count] = r[j];
     batch.r_star[count] = r_star[k];
     batch.m_star[count] = m_star[k];
-    batch.hx[count] = hist[k].x;
-    batch.hy[count] = hist[k].y;
-    batch.hz[count] = hist[k].z;
+    batch.hx[count] = spring->x;
+    batch.hy[count] = spring->y;
+    batch.hz[count] = spring->z;
     if (++count == kBatch) flush();
-  }
+  };
+  incoming = true;
+  for (std::size_t c = incoming_cut_[me]; c < incoming_cut_[me + 1]; ++c)
+    visit(incoming_[c], static_cast<std::uint32_t>(c), in_hist + c, in_touching[c]);
   if (count > 0) flush();
-  team_barrier();
+  incoming = false;
+  for (std::size_t k = pair_cut_[me]; k < pair_cut_[me + 1]; ++k)
+    visit(k, static_cast<std::uint32_t>(k), hist + k, touching[k]);
+  if (count > 0) flush();
+  const auto [s_begin, s_end] = mobile_share();
+  finish_particles(table, history_dt_s, kick, {mobile_.data() + s_begin, mobile_.data() + s_end});
 }
 
 template <class Pair>
-void Simulation::particle_forces(const std::vector<Pair>& table, double history_dt_s, bool kick) {
-  const std::size_t n_mobile = mobile_.size();
-  const std::uint32_t* movers = mobile_.data();
-  const std::uint32_t* head = neighbors_.head().data();
-  const std::uint32_t* rhead = neighbors_.reverse_head().data();
-  const std::uint32_t* rpairs = neighbors_.reverse_pairs().data();
+void Simulation::finish_particles(const std::vector<Pair>& table, double history_dt_s, bool kick,
+                                  std::span<const std::uint32_t> which) {
   Vec3* x = particles_.position_m.data();
   Vec3* v = particles_.velocity_m_s.data();
   Vec3* w = particles_.angular_velocity_rad_s.data();
@@ -726,10 +856,6 @@ void Simulation::particle_forces(const std::vector<Pair>& table, double history_
   const double* inv_m = inv_mass_.data();
   const double* inv_i = inv_inertia_.data();
   const std::uint32_t* mat = particles_.material.data();
-  const Vec3* fk = pair_force_.data();
-  const Vec3* ti = pair_torque_i_.data();
-  const Vec3* tj = pair_torque_j_.data();
-  const std::uint8_t* touching = pair_touching_.data();
   const std::size_t n_walls = walls_.size();
   const contact::PlaneWall* planes = planes_.data();
   const Wall* walls = walls_.data();
@@ -743,32 +869,13 @@ void Simulation::particle_forces(const std::vector<Pair>& table, double history_
   const contact::TangentialScheme scheme = config_.scheme;
   std::size_t first_bad = std::numeric_limits<std::size_t>::max();
 
-  // One thread: pair_forces has already summed the pairs, in this order (see there).
-  const bool accumulated = omp_get_num_threads() == 1;
-  const Vec3* acc_f = accumulated_force_.data();
-  const Vec3* acc_t = accumulated_torque_.data();
-#pragma omp for schedule(static) nowait
-  for (std::size_t s = 0; s < n_mobile; ++s) {
-    const std::uint32_t p = movers[s];
-    Vec3 f = mass[p] * g;
-    Vec3 t{};
-    if (accumulated) {
-      f = acc_f[p];
-      t = acc_t[p];
-    } else {
-      // Pairs in (i, j) order: first (i < p, p), then (p, j > p).
-      for (std::uint32_t q = rhead[p]; q < rhead[p + 1]; ++q) {
-        const std::uint32_t k = rpairs[q];
-        if (!touching[k]) continue;
-        f -= fk[k];
-        t += tj[k];
-      }
-      for (std::uint32_t k = head[p]; k < head[p + 1]; ++k) {
-        if (!touching[k]) continue;
-        f += fk[k];
-        t += ti[k];
-      }
-    }
+  Vec3* acc_f = accumulated_force_.data();
+  Vec3* acc_t = accumulated_torque_.data();
+  for (const std::uint32_t p : which) {
+    Vec3 f = acc_f[p];
+    Vec3 t = acc_t[p];
+    acc_f[p] = mass[p] * g;  // the next evaluation's start
+    acc_t[p] = Vec3{};
     for (std::size_t wi = 0; wi < n_walls; ++wi) {
       const std::size_t slot = p * n_walls + wi;
       // The distance test of sphere_wall_geometry, alone: most particles touch no wall.
@@ -807,11 +914,9 @@ void Simulation::particle_forces(const std::vector<Pair>& table, double history_
 
 void Simulation::forces(double history_dt_s, bool kick) {
   if (config_.model == ContactModel::hertz_mindlin) {
-    pair_forces(hertz_pairs_, history_dt_s);
-    particle_forces(hertz_pairs_, history_dt_s, kick);
+    pair_forces(hertz_pairs_, history_dt_s, kick);
   } else {
-    pair_forces(linear_pairs_, history_dt_s);
-    particle_forces(linear_pairs_, history_dt_s, kick);
+    pair_forces(linear_pairs_, history_dt_s, kick);
   }
 }
 
@@ -833,14 +938,18 @@ void Simulation::begin_step(int team) {
 }
 
 void Simulation::team_phases(std::exception_ptr& failure) {
+  const int team = omp_get_num_threads();
+  // Read before the drift's barrier: the single below, after it, is the only writer.
+  const bool split_stale = split_team_ != team;
   drift();
   // Every thread reads the same slots after the drift's barrier, so all take the same branch;
   // most steps need neither a sort nor a rebuild, and skip the single's barrier.
-  if (sort_due() || rebuild_due()) {
+  if (split_stale || sort_due() || rebuild_due()) {
 #pragma omp single nowait
     {
       try {
         refresh_neighbours();
+        if (split_team_ != team) prepare_split(team);
       } catch (...) {
         failure = std::current_exception();
       }
@@ -866,6 +975,7 @@ void Simulation::step() {
     // a team of one (3 per step, ~5 % of a free-fall step in this VM).
     drift();
     refresh_neighbours();
+    if (split_team_ != 1) prepare_split(1);
     forces(config_.dt_s, true);
   } else {
     std::exception_ptr failure;

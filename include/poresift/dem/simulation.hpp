@@ -16,14 +16,20 @@
 //   7. blow-up check (below)
 // Spheres are isotropic, so w' = T/I has no gyroscopic term.
 //
-// Threads (OpenMP): one parallel region per step runs the phases as worksharing loops (HOOMD's
-// one kernel per phase, without a fork and join per phase). The pair loop writes each touching
-// pair's force and torques to per-pair arrays and flags it; a second loop over particles sums,
-// for each particle, its flagged pairs in (i, j) order (first those where it is j, then those
-// where it is i), then its walls in wall order. No atomics, no reduction whose order depends on
-// the thread count: results are bit-identical for any number of threads. The neighbour rebuild
-// runs on one thread between the drift and the forces, on the steps that need it; the walls move
-// before the region.
+// Threads (OpenMP): one parallel region per step runs the phases (HOOMD's one kernel per phase,
+// without a fork and join per phase). The particles are split into contiguous ranges of rows of
+// the neighbour list, one a thread (prepare_split: cut where an estimate of the work is equal);
+// a thread drifts, sums, integrates and finishes only its own particles, and evaluates its rows'
+// pairs. A pair of its rows whose j belongs to another thread is evaluated by that thread as well,
+// from its own copy of the tangential spring (LAMMPS across processors with `newton off`): the
+// two copies see the same inputs and run the same code, so they never differ. Each particle's
+// sum is then gravity, its pairs in (i, j) order (first those where it is j, then those where it
+// is i), then its walls in wall order, on one thread, whatever the team size: no atomics, no
+// reduction whose order depends on the thread count, results bit-identical for any number of
+// threads. A team's pair loops read half-step copies of v and w (written by the drift), since
+// the owners kick v and w as soon as their particles are finished. The neighbour rebuild runs on
+// one thread between the drift and the forces, on the steps that need it; the walls move before
+// the region.
 //
 // Spatial order (LAMMPS `atom_modify sort`, HOOMD SFCPackTuner): inside the engine the moving
 // particles are kept in the order of a grid of cells one cutoff (2 r_max + skin) wide, the longest
@@ -31,7 +37,7 @@
 // (steps that are multiples of it, and at construction). Why: a thread's static share of the
 // particle and pair loops is then one slab of space, so the pairs it gathers were written by
 // itself, not by the other core in the same step (a coherence miss per pair in insertion order;
-// two threads were slower than one). Frozen particles come first, in their given relative order:
+// two threads were slower than one), and the pairs that two threads share are few (one plane). Frozen particles come first, in their given relative order:
 // they are never written, and a moving particle's contacts with them are summed in increasing
 // frozen index, as percolation::FinesEngine does. The order is a function of the positions at
 // those steps (ties by given index), so it does not depend on the thread count, and it is part of
@@ -47,7 +53,8 @@
 // Cost model (why the loops look as they do): in a settling or percolating system most listed
 // pairs and most (particle, wall) slots are not touching at any step. Those cost one distance
 // test and no writes: a pair's history and outputs are cleared only on the step it separates,
-// and the gather skips unflagged pairs. The half-skin displacement test is folded into the drift.
+// and nothing else reads an unflagged pair. The half-skin displacement test is folded into the
+// drift.
 //
 // Blow-up detection: after each step every moving particle's position and velocity must be
 // finite; every blowup_window_steps steps the kinetic energy must not exceed
@@ -236,10 +243,14 @@ class Simulation {
   bool rebuild_due() const noexcept;  // after the drift
   void refresh_neighbours();          // one thread: sort, rebuild
   void forces(double history_dt_s, bool kick);
+  // The pair loops of this thread (its incoming pairs, its rows), then its particles finished.
   template <class Pair>
-  void pair_forces(const std::vector<Pair>& table, double history_dt_s);
+  void pair_forces(const std::vector<Pair>& table, double history_dt_s, bool kick);
+  // Walls, the force and torque, the kick and the finiteness test of these particles, their
+  // pair sums complete.
   template <class Pair>
-  void particle_forces(const std::vector<Pair>& table, double history_dt_s, bool kick);
+  void finish_particles(const std::vector<Pair>& table, double history_dt_s, bool kick,
+                        std::span<const std::uint32_t> which);
   void resize_pair_arrays();
   void reset_thread_slots(int team);
   std::size_t first_non_finite() const noexcept;
@@ -266,17 +277,37 @@ class Simulation {
   std::vector<double> inv_mass_;
   std::vector<double> inv_inertia_;
 
-  // Per pair (neighbour-list order): force on i and the torques, valid where pair_touching_ is
-  // set (the pair touched at the last evaluation; right after a rebuild: its history may be
-  // non-zero).
+  // Per pair (neighbour-list order): force on i, valid where pair_touching_ is set (the pair
+  // touched at the last evaluation; right after a rebuild: its history may be non-zero).
   std::vector<Vec3> pair_force_;
-  std::vector<Vec3> pair_torque_i_;
-  std::vector<Vec3> pair_torque_j_;
   std::vector<std::uint8_t> pair_touching_;
-  // Per particle: gravity plus the pair forces and torques summed in pair order, when one thread
-  // runs the step (pair_forces).
+  // Per particle: gravity plus the pair forces and torques summed in pair order (pair_forces),
+  // reset to gravity alone when the particle is finished.
   std::vector<Vec3> accumulated_force_;
   std::vector<Vec3> accumulated_torque_;
+  // How a team splits a step (prepare_split, for split_team_ threads; 0: stale after a rebuild,
+  // a sort or a restore). Thread t owns the particles [row_cut_[t], row_cut_[t + 1]) (their
+  // moving ones are mobile_[mobile_cut_[t] ... mobile_cut_[t + 1])), evaluates their rows of
+  // pairs [pair_cut_[t], pair_cut_[t + 1]), and sums and integrates only its own particles. A
+  // pair of its rows whose j another thread owns is evaluated by that thread too, from its own
+  // copy of the spring: incoming_[incoming_cut_[t'] ...] (pair indices, increasing), with
+  // incoming_history_ and incoming_touching_ beside them. Both copies see the same inputs and
+  // run the same code, so they stay equal bit for bit.
+  std::vector<std::uint32_t> row_cut_;
+  std::vector<std::size_t> pair_cut_;
+  std::vector<std::size_t> mobile_cut_;
+  std::vector<std::uint32_t> incoming_;
+  std::vector<std::size_t> incoming_cut_;
+  std::vector<Vec3> incoming_history_;
+  std::vector<std::uint8_t> incoming_touching_;
+  // v and w at the half step, written by the drift of a team: what its pair loops read, while
+  // the owners of the particles kick v and w.
+  std::vector<Vec3> half_step_velocity_;
+  std::vector<Vec3> half_step_angular_velocity_;
+  int split_team_ = 0;
+  void prepare_split(int team);
+  // This thread's moving particles, as slots of mobile_.
+  std::pair<std::size_t, std::size_t> mobile_share() const noexcept;
   // Per pair: r* and m* (contact_geometry.hpp), fixed between rebuilds.
   std::vector<double> pair_effective_radius_;
   std::vector<double> pair_effective_mass_;
