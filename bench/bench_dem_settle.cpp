@@ -11,6 +11,7 @@
 //
 // The scene is given as TOML and parsed by io::parse_scene_toml, the path `poresift dem` takes,
 // so that the benchmark times exactly what the command line runs.
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
@@ -23,6 +24,7 @@ namespace {
 
 std::size_t g_steps = 150000;
 std::size_t g_dense_steps = 5000;
+int g_repetitions = 3;
 
 // bed.in: L = 10D, Lz = 40D, insertion region z in [2D, 39D] with whole spheres inside
 // (insert/pack all_in yes), neighbor 0.001 bin (skin 0.2 D), floor wall/gran zplane 0.
@@ -91,17 +93,16 @@ void run_scene(benchmark::State& state, const std::string& toml, std::size_t ste
 void BM_DemSettle(benchmark::State& state) { run_scene(state, kScene, g_steps); }
 void BM_DemSettledBed(benchmark::State& state) { run_scene(state, settled_scene(), g_dense_steps); }
 
-// 1 and 2 threads, one iteration per repetition (a run is long), the median of 3 reported.
+// 1 and 2 threads, one iteration per repetition (a run is long), the median of --reps N (default
+// 3) reported. UseRealTime: nanoseconds, which one_line_json.hpp labels real_time_ns.
 void thread_counts(benchmark::internal::Benchmark* b) {
-  b->ArgName("threads")->Arg(1)->Arg(2)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true)->UseRealTime();
-}  // UseRealTime: nanoseconds, which one_line_json.hpp labels real_time_ns
-BENCHMARK(BM_DemSettledBed)->Apply(thread_counts);
-BENCHMARK(BM_DemSettle)->Apply(thread_counts);
+  b->ArgName("threads")->Arg(1)->Arg(2)->Iterations(1)->Repetitions(g_repetitions)->ReportAggregatesOnly(true)->UseRealTime();
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  // --steps N (or --steps=N) is ours; everything else goes to Google Benchmark.
+  // --steps N, --dense-steps N and --reps N are ours; everything else goes to Google Benchmark.
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--steps") == 0 && i + 1 < argc) {
@@ -110,10 +111,19 @@ int main(int argc, char** argv) {
       g_steps = std::strtoull(argv[i] + 8, nullptr, 10);
     } else if (std::strcmp(argv[i], "--dense-steps") == 0 && i + 1 < argc) {
       g_dense_steps = std::strtoull(argv[++i], nullptr, 10);
+    } else if (std::strcmp(argv[i], "--reps") == 0 && i + 1 < argc) {
+      g_repetitions = std::atoi(argv[++i]);
+      if (g_repetitions < 1) {
+        std::fprintf(stderr, "bench_dem_settle: --reps must be a whole number >= 1 (got %s)\n", argv[i]);
+        return 2;
+      }
     } else {
       rest.push_back(argv[i]);
     }
   }
+  // Registered here, after --reps is read.
+  benchmark::RegisterBenchmark("BM_DemSettledBed", BM_DemSettledBed)->Apply(thread_counts);
+  benchmark::RegisterBenchmark("BM_DemSettle", BM_DemSettle)->Apply(thread_counts);
   int n = static_cast<int>(rest.size());
   return poresift::bench::run_benchmarks(n, rest.data(), "dem_settle");
 }

@@ -15,7 +15,10 @@
 #
 # Usage: bench/run_liggghts_settle.sh [STEPS=150000] [REPS=3] [BENCH_DEM_SETTLE]
 #   With the bench_dem_settle binary (3rd argument or $PORESIFT_BENCH) it is run in the same
-#   session for the same steps and the ratios poresift / LIGGGHTS are printed (medians of 3).
+#   session for the same steps and the ratios poresift / LIGGGHTS are printed. The two codes take
+#   turns (each repetition: LIGGGHTS, then poresift, for each case and process count), so that
+#   both see the same load on a shared machine; medians of REPS, and the median of the
+#   repetitions' own ratios.
 # Needs Debian's liggghts (apt-get install -y liggghts) and mpirun (Open MPI).
 set -euo pipefail
 STEPS=${1:-150000}
@@ -36,7 +39,6 @@ trap 'rm -rf "$WORK"' EXIT
 awk '{print} /^unfix ins/{exit}' "$DECK" > "$WORK/settle.in"
 printf 'run %s\n' "$STEPS" >> "$WORK/settle.in"
 
-median() { sort -g | awk '{a[NR]=$1} END{print a[int((NR+1)/2)]}'; }
 
 DENSE_STEPS=${DENSE_STEPS:-5000}
 DATA=$(dirname "$DECK")/bed.data
@@ -49,50 +51,52 @@ DATA=$(dirname "$DECK")/bed.data
   echo "run $DENSE_STEPS"
 } > "$WORK/dense.in"
 
-declare -A RATE DRATE
-for np in 1 2; do
-  loops=""
-  for r in $(seq 1 "$REPS"); do
-    pre=""
-    [ "$np" -gt 1 ] && pre="mpirun --allow-run-as-root --oversubscribe -np $np"
-    (cd "$WORK" && $pre "$LIG" -in dense.in -log "log.dense.np${np}_$r" -echo none -nocite > "out.dense.np${np}_$r" 2>&1) || {
-      echo "run_liggghts_settle.sh: LIGGGHTS failed (dense, np=$np); last lines:" >&2; tail -20 "$WORK/out.dense.np${np}_$r" >&2; exit 1; }
-    loops="$loops $(awk '/^Loop time of/{t=$4} END{print t}' "$WORK/out.dense.np${np}_$r")"
+median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{a[NR]=$1} END{print a[int((NR+1)/2)]}'; }
+
+# One LIGGGHTS run: deck, np, tag -> "loop_seconds atoms" (the last "Loop time": the timed run).
+liggghts_run() {
+  local deck=$1 np=$2 tag=$3 pre=""
+  [ "$np" -gt 1 ] && pre="mpirun --allow-run-as-root --oversubscribe -np $np"
+  (cd "$WORK" && $pre "$LIG" -in "$deck" -var out bed -log "log.$tag" -echo none -nocite > "out.$tag" 2>&1) || {
+    echo "run_liggghts_settle.sh: LIGGGHTS failed ($deck, np=$np); last lines:" >&2; tail -20 "$WORK/out.$tag" >&2; exit 1; }
+  awk '/^Loop time of/{t=$4; for (i = 2; i <= NF; i++) if ($i ~ /^atoms/) n = $(i-1)} END{print t, n}' "$WORK/out.$tag"
+}
+# One poresift repetition: filter, threads -> seconds. The output is parsed after the run (a
+# parser started beside it, in a pipe, would take CPU from it).
+poresift_run() {
+  local line
+  line=$("$BENCH" --steps "$STEPS" --dense-steps "$DENSE_STEPS" --reps 1 --benchmark_filter="^$1/threads:$2/")
+  echo "$line" | python3 -c 'import json, sys; print(json.load(sys.stdin)["results"][0]["real_time_ns"] * 1e-9)'
+}
+
+declare -A LT PT
+for r in $(seq 1 "$REPS"); do
+  for np in 1 2; do
+    read -r t atoms < <(liggghts_run dense.in "$np" "dense.np${np}_$r")
+    LT[dense,$np]="${LT[dense,$np]:-} $t"
+    [ -n "$BENCH" ] && PT[dense,$np]="${PT[dense,$np]:-} $(poresift_run BM_DemSettledBed "$np")"
+    read -r t atoms < <(liggghts_run settle.in "$np" "settle.np${np}_$r")
+    LT[settle,$np]="${LT[settle,$np]:-} $t"
+    [ -n "$BENCH" ] && PT[settle,$np]="${PT[settle,$np]:-} $(poresift_run BM_DemSettle "$np")"
   done
-  med=$(echo $loops | tr ' ' '\n' | median)
-  DRATE[$np]=$(awk -v s="$DENSE_STEPS" -v t="$med" 'BEGIN{printf "%.4e", 1800*s/t}')
-  echo "LIGGGHTS dense np=$np: 1800 atoms, $DENSE_STEPS steps, loop time per rep [s]:$loops, median $med s -> particle-steps/s ${DRATE[$np]}"
-done
-for np in 1 2; do
-  loops=""
-  for r in $(seq 1 "$REPS"); do
-    pre=""
-    [ "$np" -gt 1 ] && pre="mpirun --allow-run-as-root --oversubscribe -np $np"
-    (cd "$WORK" && $pre "$LIG" -in settle.in -var out bed -log "log.np${np}_$r" -echo none -nocite > "out.np${np}_$r" 2>&1) || {
-      echo "run_liggghts_settle.sh: LIGGGHTS failed (np=$np); last lines:" >&2; tail -20 "$WORK/out.np${np}_$r" >&2; exit 1; }
-    # The last "Loop time" is the fixed-length run (the first is the insertion's "run 1").
-    loop=$(awk '/^Loop time of/{t=$4} END{print t}' "$WORK/out.np${np}_$r")
-    atoms=$(awk '/^Loop time of/{for (i = 2; i <= NF; i++) if ($i ~ /^atoms/) n = $(i-1)} END{print n}' "$WORK/out.np${np}_$r")
-    loops="$loops $loop"
-  done
-  med=$(echo $loops | tr ' ' '\n' | median)
-  RATE[$np]=$(awk -v n="$atoms" -v s="$STEPS" -v t="$med" 'BEGIN{printf "%.4e", n*s/t}')
-  echo "LIGGGHTS np=$np: $atoms atoms, $STEPS steps, loop time per rep [s]:$loops, median $med s -> particle-steps/s ${RATE[$np]}"
+  echo "repetition $r of $REPS done" >&2
 done
 
-if [ -n "$BENCH" ]; then
-  # bench_dem_settle runs 3 repetitions per thread count itself and reports their median.
-  line=$("$BENCH" --steps "$STEPS" --dense-steps "$DENSE_STEPS")
-  echo "poresift: $line"
-  read -r p1 p2 d1 d2 < <(echo "$line" | python3 -c '
-import json, sys
-j = json.load(sys.stdin)
-rate = {(r["name"].split("/")[0], int(r["threads"])): r["particle_steps_per_second"] for r in j["results"]}
-print(rate[("BM_DemSettle", 1)], rate[("BM_DemSettle", 2)], rate[("BM_DemSettledBed", 1)], rate[("BM_DemSettledBed", 2)])')
-  echo "poresift settle 1 thread: $p1 particle-steps/s; 2 threads: $p2 (median of 3)"
-  echo "poresift dense  1 thread: $d1 particle-steps/s; 2 threads: $d2 (median of 3)"
-  awk -v a="$p1" -v b="${RATE[1]}" -v c="$p2" -v d="${RATE[2]}" \
-    'BEGIN{printf "ratio poresift/LIGGGHTS, settle from release: 1 thread vs np=1: %.2f; 2 threads vs np=2: %.2f\n", a/b, c/d}'
-  awk -v a="$d1" -v b="${DRATE[1]}" -v c="$d2" -v d="${DRATE[2]}" \
-    'BEGIN{printf "ratio poresift/LIGGGHTS, settled bed (dense): 1 thread vs np=1: %.2f; 2 threads vs np=2: %.2f\n", a/b, c/d}'
-fi
+for case in dense settle; do
+  steps=$STEPS
+  [ "$case" = dense ] && steps=$DENSE_STEPS
+  for np in 1 2; do
+    med=$(echo "${LT[$case,$np]}" | median)
+    rate=$(awk -v s="$steps" -v t="$med" 'BEGIN{printf "%.4e", 1800*s/t}')
+    echo "LIGGGHTS $case np=$np: 1800 atoms, $steps steps, loop time per rep [s]:${LT[$case,$np]}, median $med s -> particle-steps/s $rate"
+    [ -z "$BENCH" ] && continue
+    pmed=$(echo "${PT[$case,$np]}" | median)
+    prate=$(awk -v s="$steps" -v t="$pmed" 'BEGIN{printf "%.4e", 1800*s/t}')
+    read -ra l <<< "${LT[$case,$np]}"
+    read -ra q <<< "${PT[$case,$np]}"
+    per=""
+    for i in "${!l[@]}"; do per="$per $(awk -v a="${l[$i]}" -v b="${q[$i]}" 'BEGIN{printf "%.2f", a/b}')"; done
+    echo "poresift $case $np thread(s): time per rep [s]:${PT[$case,$np]}, median $pmed s -> particle-steps/s $prate"
+    echo "ratio poresift/LIGGGHTS, $case, $np thread(s) vs np=$np: $(awk -v a="$med" -v b="$pmed" 'BEGIN{printf "%.2f", a/b}') (ratio of medians); per repetition:$per, median $(echo "$per" | median)"
+  done
+done
