@@ -467,9 +467,10 @@ void Simulation::prepare_split(int team) {
   // Thread t owns the rows (particles) [row_cut_[t], row_cut_[t + 1]) and their pairs; a pair
   // whose j another thread owns is evaluated by both (the owner of j keeps its own copy of the
   // spring). The cuts balance an estimate of each thread's work in a step, from the contacts of
-  // the last evaluation (relative costs measured on the settling benchmark: a pair's distance
-  // test 4, its contact law 18 more, a moving particle's drift, walls and kick 18, a wall contact
-  // 30 more; an incoming pair twice a pair's test, its cache lines being another core's).
+  // the last evaluation (relative costs, rounded from per-phase clocks of the settling benchmark:
+  // a pair's distance test 4, its contact law 18 more, a moving particle's drift, walls and kick
+  // 18, a wall contact 30 more; an incoming pair twice a pair's test, its lines being another
+  // core's).
   // The split changes no result (pair_forces), only who does what.
   constexpr std::uint64_t kTest = 4, kLaw = 18, kParticle = 18, kWallContact = 30, kIncomingTest = 8;
   const std::uint8_t* touching = pair_touching_.data();

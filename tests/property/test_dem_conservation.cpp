@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <random>
 #include <vector>
 
@@ -104,16 +105,16 @@ TEST(DemConservation, EnergyAndMomentumOverHundredThousandSteps) {
 
 namespace {
 
-// 2600 rough spheres of a gas, 600 steps on 1 and 2 threads, every sort_period steps re-sorted
-// (dem::Simulation's spatial order).
-std::vector<Particles> gas_on_one_and_two_threads(std::size_t sort_period) {
+// 2600 rough spheres of a gas, 600 steps on each of these thread counts, every sort_period steps
+// re-sorted (dem::Simulation's spatial order).
+std::vector<Particles> gas_on_threads(std::size_t sort_period, std::initializer_list<int> teams) {
   bed::Box box;
   const double r = 0.001;
   // Above the engine's 2048-item threshold for parallel loops, so that two threads really run.
   Particles p = random_gas(2600, r, 0.35, 0.5, 77, box);
   const double dt = 0.05 * rayleigh_time(r, elastic_frictionless);
   std::vector<Particles> out;
-  for (const int threads : {1, 2}) {
+  for (const int threads : teams) {
     omp_set_num_threads(threads);
     contact::Material rough = elastic_frictionless;
     rough.friction = 0.5;  // exercise the tangential history too
@@ -140,10 +141,16 @@ void expect_bit_identical(const std::vector<Particles>& out) {
 }  // namespace
 
 TEST(DemConservation, BitIdenticalWithOneAndTwoThreads) {
-  expect_bit_identical(gas_on_one_and_two_threads(SimulationConfig{}.spatial_sort_period_steps));
+  expect_bit_identical(gas_on_threads(SimulationConfig{}.spatial_sort_period_steps, {1, 2}));
 }
 
 // The same, re-sorting every 50 steps: the order is a function of the state, not of the team.
 TEST(DemConservation, BitIdenticalWithOneAndTwoThreadsWhileResorting) {
-  expect_bit_identical(gas_on_one_and_two_threads(50));
+  expect_bit_identical(gas_on_threads(50, {1, 2}));
+}
+
+// A team of three (more threads than this machine's cores is fine for the property): the middle
+// thread's particles have pairs evaluated twice with both neighbours' ranges.
+TEST(DemConservation, BitIdenticalWithOneAndThreeThreads) {
+  expect_bit_identical(gas_on_threads(50, {1, 3}));
 }
