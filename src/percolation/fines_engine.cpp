@@ -628,7 +628,7 @@ void FinesEngine::Impl::reenter(Record& r, std::size_t fine) const noexcept {
 
 // One step of the fines of s.work: those in contact drift here (dem::Simulation::drift's
 // arithmetic, on the record), the due free ones have drifted in free_kernel; then their
-// contacts, the law across the block (vectorised), the forces (dem::Simulation::particle_forces:
+// contacts, the law across the block (vectorised), the forces (dem::Simulation::finish_particles:
 // gravity, the pairs in (i, j) order with the bed sphere as i, the floor), the second half kick,
 // and what becomes of each: in contact, free (with its next test step), passed, frozen or at
 // rest. initial: the forces at t = 0 only (no drift, no kick, dt = 0 in the history).
