@@ -112,9 +112,11 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--dense-steps") == 0 && i + 1 < argc) {
       g_dense_steps = std::strtoull(argv[++i], nullptr, 10);
     } else if (std::strcmp(argv[i], "--reps") == 0 && i + 1 < argc) {
-      g_repetitions = std::atoi(argv[++i]);
+      char* end = nullptr;
+      const long reps = std::strtol(argv[++i], &end, 10);
+      g_repetitions = reps >= 1 && reps <= 1000 && *end == '\0' ? static_cast<int>(reps) : 0;
       if (g_repetitions < 1) {
-        std::fprintf(stderr, "bench_dem_settle: --reps must be a whole number >= 1 (got %s)\n", argv[i]);
+        std::fprintf(stderr, "bench_dem_settle: --reps must be a whole number from 1 to 1000 (got %s)\n", argv[i]);
         return 2;
       }
     } else {

@@ -840,13 +840,11 @@ void Simulation::pair_forces(const std::vector<Pair>& table, double history_dt_s
   for (std::size_t k = pair_cut_[me]; k < pair_cut_[me + 1]; ++k)
     visit(k, static_cast<std::uint32_t>(k), hist + k, touching[k]);
   if (count > 0) flush();
-  const auto [s_begin, s_end] = mobile_share();
-  finish_particles(table, history_dt_s, kick, {mobile_.data() + s_begin, mobile_.data() + s_end});
+  finish_particles(table, history_dt_s, kick);
 }
 
 template <class Pair>
-void Simulation::finish_particles(const std::vector<Pair>& table, double history_dt_s, bool kick,
-                                  std::span<const std::uint32_t> which) {
+void Simulation::finish_particles(const std::vector<Pair>& table, double history_dt_s, bool kick) {
   Vec3* x = particles_.position_m.data();
   Vec3* v = particles_.velocity_m_s.data();
   Vec3* w = particles_.angular_velocity_rad_s.data();
@@ -872,7 +870,8 @@ void Simulation::finish_particles(const std::vector<Pair>& table, double history
 
   Vec3* acc_f = accumulated_force_.data();
   Vec3* acc_t = accumulated_torque_.data();
-  for (const std::uint32_t p : which) {
+  const auto [s_begin, s_end] = mobile_share();
+  for (const std::uint32_t p : std::span(mobile_).subspan(s_begin, s_end - s_begin)) {
     Vec3 f = acc_f[p];
     Vec3 t = acc_t[p];
     acc_f[p] = mass[p] * g;  // the next evaluation's start

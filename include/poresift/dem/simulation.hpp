@@ -246,11 +246,10 @@ class Simulation {
   // The pair loops of this thread (its incoming pairs, its rows), then its particles finished.
   template <class Pair>
   void pair_forces(const std::vector<Pair>& table, double history_dt_s, bool kick);
-  // Walls, the force and torque, the kick and the finiteness test of these particles, their
-  // pair sums complete.
+  // Walls, the force and torque, the kick and the finiteness test of this thread's moving
+  // particles, their pair sums complete.
   template <class Pair>
-  void finish_particles(const std::vector<Pair>& table, double history_dt_s, bool kick,
-                        std::span<const std::uint32_t> which);
+  void finish_particles(const std::vector<Pair>& table, double history_dt_s, bool kick);
   void resize_pair_arrays();
   void reset_thread_slots(int team);
   std::size_t first_non_finite() const noexcept;
