@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -202,8 +203,6 @@ void Simulation::validate_and_prepare() {
 
   // Masses and the moving set; frozen particles hold still.
   contact_mass_.resize(n);
-  half_step_velocity_.assign(n, Vec3{});
-  half_step_angular_velocity_.assign(n, Vec3{});
   inv_mass_.resize(n);
   inv_inertia_.resize(n);
   mobile_.clear();
@@ -221,6 +220,9 @@ void Simulation::validate_and_prepare() {
       mobile_.push_back(static_cast<std::uint32_t>(i));
     }
   }
+  // The first evaluation (the constructor's, dt = 0) reads the given velocities.
+  half_step_velocity_ = particles_.velocity_m_s;
+  half_step_angular_velocity_ = particles_.angular_velocity_rad_s;
 
   // Wrap, then the first neighbour list.
   for (auto& x : particles_.position_m) {
@@ -324,6 +326,8 @@ void Simulation::apply_order(const std::vector<std::uint32_t>& order) {
   gather_into(p.position_m, from);
   gather_into(p.velocity_m_s, from);
   gather_into(p.angular_velocity_rad_s, from);
+  gather_into(half_step_velocity_, from);  // a sort comes after this step's drift
+  gather_into(half_step_angular_velocity_, from);
   gather_into(p.force_n, from);
   gather_into(p.torque_n_m, from);
   gather_into(p.radius_m, from);
@@ -369,24 +373,32 @@ const Particles& Simulation::particles() const noexcept {
 }
 
 std::span<Vec3> Simulation::velocities_m_s() noexcept {
+  user_velocities_written_ = true;
   if (!permuted_) return particles_.velocity_m_s;
   particles();
-  user_velocities_written_ = true;
   return user_.velocity_m_s;
 }
 
 std::span<Vec3> Simulation::angular_velocities_rad_s() noexcept {
+  user_velocities_written_ = true;
   if (!permuted_) return particles_.angular_velocity_rad_s;
   particles();
-  user_velocities_written_ = true;
   return user_.angular_velocity_rad_s;
 }
 
 void Simulation::take_user_velocities() {
   if (!user_velocities_written_) return;
-  for (std::size_t a = 0; a < order_.size(); ++a) {
-    particles_.velocity_m_s[a] = user_.velocity_m_s[order_[a]];
-    particles_.angular_velocity_rad_s[a] = user_.angular_velocity_rad_s[order_[a]];
+  if (permuted_) {
+    for (std::size_t a = 0; a < order_.size(); ++a) {
+      particles_.velocity_m_s[a] = user_.velocity_m_s[order_[a]];
+      particles_.angular_velocity_rad_s[a] = user_.angular_velocity_rad_s[order_[a]];
+    }
+  }
+  // The drift rewrites the moving particles' half-step values; a frozen one's is its velocity.
+  for (std::size_t a = 0; a < particles_.size(); ++a) {
+    if (!particles_.frozen(a)) continue;
+    half_step_velocity_[a] = particles_.velocity_m_s[a];
+    half_step_angular_velocity_[a] = particles_.angular_velocity_rad_s[a];
   }
   user_velocities_written_ = false;
 }
@@ -516,9 +528,16 @@ void Simulation::prepare_split(int team) {
       }
     }
   };
-  // Equal shares of the rows' work first; then again with each thread's incoming pairs as its work.
+  // Each thread's share of the rows' work first; then again with each thread's incoming pairs
+  // as its work.
+  rebalance(t_count);
+  std::vector<double> share_before(t_count + 1, 0.0);
+  for (std::size_t t = 0; t < t_count; ++t) share_before[t + 1] = share_before[t] + work_share_[t];
+  const auto portion = [&](std::uint64_t work, std::size_t t) {
+    return static_cast<std::uint64_t>(std::llround(static_cast<double>(work) * share_before[t]));
+  };
   const std::uint64_t rows_work = work_before[n];
-  cut_rows([&](std::size_t t) { return rows_work * t / t_count; });
+  cut_rows([&](std::size_t t) { return portion(rows_work, t); });
   if (t_count > 1) {
     count_incoming();
     std::uint64_t total = rows_work;
@@ -526,7 +545,7 @@ void Simulation::prepare_split(int team) {
     cut_rows([&](std::size_t t) {
       std::uint64_t before = 0;
       for (std::size_t u = 0; u < t; ++u) before += incoming_work[u];
-      const std::uint64_t want = total * t / t_count;
+      const std::uint64_t want = portion(total, t);
       return want > before ? want - before : 0;
     });
   }
@@ -552,11 +571,6 @@ void Simulation::prepare_split(int team) {
       incoming_touching_[c] = pair_touching_[k];
     }
   }
-  // The velocities the pair loops read while their owners kick them.
-  if (t_count > 1) {
-    half_step_velocity_ = particles_.velocity_m_s;
-    half_step_angular_velocity_ = particles_.angular_velocity_rad_s;
-  }
   // The sums start from gravity (after a sort they hold other slots' values).
   const Vec3 g = config_.gravity_m_s2;
   for (std::size_t p = 0; p < n; ++p) {
@@ -564,6 +578,42 @@ void Simulation::prepare_split(int team) {
     accumulated_torque_[p] = Vec3{};
   }
   split_team_ = team;
+}
+
+void Simulation::rebalance(std::size_t team) {
+  if (work_share_.size() != team) {
+    work_share_.assign(team, 1.0 / static_cast<double>(team));
+    busy_.assign(team, BusyClock{});
+    return;
+  }
+  if (team < 2) return;
+  // A few milliseconds of work at least (a rebuild can follow a rebuild), or keep counting.
+  std::int64_t total_ns = 0;
+  for (const BusyClock& b : busy_) total_ns += b.ns;
+  if (total_ns < 2'000'000) return;
+  for (const BusyClock& b : busy_)
+    if (b.ns <= 0) return;
+  // Thread t did work_share_[t] of the estimate in busy_[t]: its speed. Shares in proportion to
+  // the speeds would balance the last window exactly; a quarter of the way there in logarithm
+  // (a geometric step) keeps one noisy window (the host descheduling a core) from throwing the
+  // cut far, and a steady imbalance still vanishes within some ten rebuilds.
+  constexpr double kStep = 0.25;
+  const double mean_ns = static_cast<double>(total_ns) / static_cast<double>(team);
+  double sum = 0.0;
+  for (std::size_t t = 0; t < team; ++t) {
+    work_share_[t] *= std::pow(mean_ns / static_cast<double>(busy_[t].ns), kStep);
+    sum += work_share_[t];
+  }
+  // No share below a quarter of an equal one or above twice it: a core stalled for a whole window
+  // (a suspended VM) must not leave the other with everything.
+  const double equal = 1.0 / static_cast<double>(team);
+  double clamped = 0.0;
+  for (double& f : work_share_) {
+    f = std::clamp(f / sum, 0.25 * equal, 2.0 * equal);
+    clamped += f;
+  }
+  for (double& f : work_share_) f /= clamped;
+  for (BusyClock& b : busy_) b.ns = 0;
 }
 
 std::pair<std::size_t, std::size_t> Simulation::mobile_share() const noexcept {
@@ -580,8 +630,8 @@ std::pair<std::size_t, std::size_t> Simulation::mobile_share() const noexcept {
 void Simulation::drift() {
   const std::uint32_t* movers = mobile_.data();
   Vec3* x = particles_.position_m.data();
-  Vec3* v = particles_.velocity_m_s.data();
-  Vec3* w = particles_.angular_velocity_rad_s.data();
+  const Vec3* v = particles_.velocity_m_s.data();
+  const Vec3* w = particles_.angular_velocity_rad_s.data();
   const Vec3* force = particles_.force_n.data();
   const Vec3* torque = particles_.torque_n_m.data();
   const double* inv_m = inv_mass_.data();
@@ -595,20 +645,16 @@ void Simulation::drift() {
   const MinimumImage image = image_;
   double max_d2 = 0.0;
   const auto [s_begin, s_end] = mobile_share();
-  // A team's pair loops read these copies (prepare_split).
-  const bool copy = omp_get_num_threads() > 1;
+  // The half kick goes to arrays of its own, which the pair loops and the walls read: so an owner
+  // can kick its particles (finish_particles) while another thread's pair loop still reads them.
   Vec3* v_half = half_step_velocity_.data();
   Vec3* w_half = half_step_angular_velocity_.data();
   for (std::size_t s = s_begin; s < s_end; ++s) {
     const std::uint32_t p = movers[s];
-    v[p] += (half_dt * inv_m[p]) * force[p];
-    w[p] += (half_dt * inv_i[p]) * torque[p];
-    if (copy) {
-      v_half[p] = v[p];
-      w_half[p] = w[p];
-    }
+    v_half[p] = v[p] + (half_dt * inv_m[p]) * force[p];
+    w_half[p] = w[p] + (half_dt * inv_i[p]) * torque[p];
     Vec3& xp = x[p];
-    xp += dt * v[p];
+    xp += dt * v_half[p];
     if (px) wrap_coordinate(xp.x, lo.x, len.x);
     if (py) wrap_coordinate(xp.y, lo.y, len.y);
     if (pz) wrap_coordinate(xp.z, lo.z, len.z);
@@ -660,8 +706,9 @@ struct ContactBatch {
 };
 
 // One law per batch (a system of one material, the usual case, never splits a batch), and the
-// tangential scheme fixed at compile time: the loop body is then straight-line code.
-template <class Pair, contact::TangentialScheme kScheme, contact::CoulombLimit kLimit>
+// tangential scheme, the Coulomb limit and rolling fixed at compile time: the loop body is then
+// straight-line code.
+template <class Pair, contact::TangentialScheme kScheme, contact::CoulombLimit kLimit, contact::RollingResistance kRolling>
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 // Wider vector units where the processor has them, chosen at load time. Neither clone may use
 // FMA (a different rounding): "avx2" and "avx512f" do not imply it.
@@ -679,7 +726,7 @@ void contact_batch(ContactBatch& b, std::size_t count, const Pair& law, double d
     Vec3 xi{b.hx[c], b.hy[c], b.hz[c]};
     contact::update_tangential_history(xi, g.tangential_velocity_m_s, dt_s, g.velocity_normal, g.normal, kScheme);
     contact::ContactForces f =
-        contact::spring_dashpot_force<kLimit, true>(law_coefficients(law, g), switches(law), g, xi);
+        contact::spring_dashpot_force<kLimit, true, kRolling>(law_coefficients(law, g), switches(law), g, xi);
     b.hx[c] = xi.x;
     b.hy[c] = xi.y;
     b.hz[c] = xi.z;
@@ -693,6 +740,14 @@ void contact_batch(ContactBatch& b, std::size_t count, const Pair& law, double d
     b.tjy[c] = f.torque_on_j_n_m.y;
     b.tjz[c] = f.torque_on_j_n_m.z;
   }
+}
+
+template <class Pair, contact::TangentialScheme kScheme, contact::CoulombLimit kLimit>
+void contact_batch(ContactBatch& b, std::size_t count, const Pair& law, double dt_s) noexcept {
+  if (contact::rolling_of(switches(law)) == contact::RollingResistance::on)
+    contact_batch<Pair, kScheme, kLimit, contact::RollingResistance::on>(b, count, law, dt_s);
+  else
+    contact_batch<Pair, kScheme, kLimit, contact::RollingResistance::off>(b, count, law, dt_s);
 }
 
 }  // namespace
@@ -716,12 +771,9 @@ void Simulation::pair_forces(const std::vector<Pair>& table, double history_dt_s
 
   // This thread's rows (prepare_split ran for this team: step() and team_phases see to it).
   const auto me = static_cast<std::size_t>(omp_get_thread_num());
-  const bool team = omp_get_num_threads() > 1;
   const std::uint32_t own_end = row_cut_[me + 1];
-  // Another thread kicks its particles while this one reads them: a team reads the half-step
-  // copies the drift wrote (one thread finishes each particle after its last pair).
-  const Vec3* v = team ? half_step_velocity_.data() : particles_.velocity_m_s.data();
-  const Vec3* w = team ? half_step_angular_velocity_.data() : particles_.angular_velocity_rad_s.data();
+  const Vec3* v = half_step_velocity_.data();
+  const Vec3* w = half_step_angular_velocity_.data();
   // Each particle's contact forces are summed by the thread that owns it, in pair order, so
   // that every team size gives the bits one thread gives: first the pairs of earlier threads'
   // rows that end on its particles (incoming_, evaluated again here, as LAMMPS does across
@@ -848,6 +900,8 @@ void Simulation::finish_particles(const std::vector<Pair>& table, double history
   Vec3* x = particles_.position_m.data();
   Vec3* v = particles_.velocity_m_s.data();
   Vec3* w = particles_.angular_velocity_rad_s.data();
+  const Vec3* v_half = half_step_velocity_.data();
+  const Vec3* w_half = half_step_angular_velocity_.data();
   Vec3* force = particles_.force_n.data();
   Vec3* torque = particles_.torque_n_m.data();
   const double* r = particles_.radius_m.data();
@@ -887,7 +941,7 @@ void Simulation::finish_particles(const std::vector<Pair>& table, double history
         }
         continue;
       }
-      const contact::SphereState sp{x[p], v[p], w[p], r[p], mass[p]};
+      const contact::SphereState sp{x[p], v_half[p], w_half[p], r[p], mass[p]};
       const contact::ContactGeometry geo = contact::sphere_wall_geometry(sp, planes[wi]);
       contact::update_tangential_history(wall_hist[slot], geo.tangential_velocity_m_s, history_dt_s,
                                          geo.velocity_normal, geo.normal, scheme);
@@ -900,8 +954,8 @@ void Simulation::finish_particles(const std::vector<Pair>& table, double history
     force[p] = f;
     torque[p] = t;
     if (kick) {
-      v[p] += (half_dt * inv_m[p]) * f;
-      w[p] += (half_dt * inv_i[p]) * t;
+      v[p] = v_half[p] + (half_dt * inv_m[p]) * f;
+      w[p] = w_half[p] + (half_dt * inv_i[p]) * t;
     }
     // A sum is finite only if every term is (an inf or NaN anywhere propagates), so one test
     // covers the nine components.
@@ -941,7 +995,10 @@ void Simulation::team_phases(std::exception_ptr& failure) {
   const int team = omp_get_num_threads();
   // Read before the drift's barrier: the single below, after it, is the only writer.
   const bool split_stale = split_team_ != team;
+  const auto clock = [] { return std::chrono::steady_clock::now(); };
+  const auto drift_begin = clock();
   drift();
+  const auto drift_end = clock();
   // Every thread reads the same slots after the drift's barrier, so all take the same branch;
   // most steps need neither a sort nor a rebuild, and skip the single's barrier.
   if (split_stale || sort_due() || rebuild_due()) {
@@ -956,7 +1013,14 @@ void Simulation::team_phases(std::exception_ptr& failure) {
     }
     team_barrier();
   }
-  if (!failure) forces(config_.dt_s, true);
+  if (failure) return;
+  const auto forces_begin = clock();
+  forces(config_.dt_s, true);
+  // Read by the next split's rebalance, after the barriers that follow (busy_ is sized for this
+  // team: its split ran before the forces).
+  busy_[static_cast<std::size_t>(omp_get_thread_num())].ns +=
+      std::chrono::duration_cast<std::chrono::nanoseconds>((drift_end - drift_begin) + (clock() - forces_begin))
+          .count();
 }
 
 void Simulation::end_step() {

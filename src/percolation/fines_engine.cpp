@@ -212,7 +212,7 @@ struct Batch {
 // contraction gives every lane the bits of the scalar code.
 // The law's parameters are copied into a local first: read through the reference, GCC cannot
 // prove them loop-invariant against the stores and does not vectorise at all.
-template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce>
+template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
 PORESIFT_BODY void law_body(Batch& batch, std::size_t count, const contact::HertzMindlinPair& law_in,
                             double dt_s) noexcept {
   const contact::HertzMindlinPair law = law_in;
@@ -247,7 +247,8 @@ PORESIFT_BODY void law_body(Batch& batch, std::size_t count, const contact::Hert
     Vec3 xi{hx[c], hy[c], hz[c]};
     contact::update_tangential_history(xi, g.tangential_velocity_m_s, dt_s, g.velocity_normal, g.normal, kScheme);
     contact::ContactForces f =
-        contact::spring_dashpot_force<kLimit, kLimitForce>(contact::hertz_mindlin_coefficients(law, g), sw, g, xi);
+        contact::spring_dashpot_force<kLimit, kLimitForce, kRolling>(contact::hertz_mindlin_coefficients(law, g), sw, g,
+                                                                    xi);
     hx[c] = xi.x;
     hy[c] = xi.y;
     hz[c] = xi.z;
@@ -273,13 +274,13 @@ struct Kernels {
                           double step) noexcept {                                                                  \
     free_body<kVertical>(h, cap, begin, end, dt, step);                                                            \
   }                                                                                                                \
-  template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce>                                       \
+  template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>           \
   ATTR void law_##SUFFIX(Batch& b, std::size_t count, const contact::HertzMindlinPair& law, double dt) noexcept { \
-    law_body<kScheme, kLimit, kLimitForce>(b, count, law, dt);                                                     \
+    law_body<kScheme, kLimit, kLimitForce, kRolling>(b, count, law, dt);                                           \
   }                                                                                                                \
-  template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce>                                       \
+  template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>           \
   Kernels kernels_##SUFFIX() noexcept {                                                                            \
-    return {&free_##SUFFIX<true>, &free_##SUFFIX<false>, &law_##SUFFIX<kScheme, kLimit, kLimitForce>};             \
+    return {&free_##SUFFIX<true>, &free_##SUFFIX<false>, &law_##SUFFIX<kScheme, kLimit, kLimitForce, kRolling>};   \
   }
 
 PORESIFT_KERNEL_SET(PORESIFT_BASE, base)
@@ -297,27 +298,31 @@ Vectorization best_vectorization() noexcept {
   return Vectorization::baseline;
 }
 
-template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce>
+template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
 Kernels pick_kernels(Vectorization v) noexcept {
 #if PORESIFT_HAVE_ISA_VARIANTS
-  if (v == Vectorization::avx512) return kernels_avx512<kScheme, kLimit, kLimitForce>();
-  if (v == Vectorization::avx2) return kernels_avx2<kScheme, kLimit, kLimitForce>();
+  if (v == Vectorization::avx512) return kernels_avx512<kScheme, kLimit, kLimitForce, kRolling>();
+  if (v == Vectorization::avx2) return kernels_avx2<kScheme, kLimit, kLimitForce, kRolling>();
 #endif
   (void)v;
-  return kernels_base<kScheme, kLimit, kLimitForce>();
+  return kernels_base<kScheme, kLimit, kLimitForce, kRolling>();
 }
 template <TangentialScheme kScheme, CoulombLimit kLimit>
-Kernels pick_kernels(Vectorization v, bool limit_force) noexcept {
-  return limit_force ? pick_kernels<kScheme, kLimit, true>(v) : pick_kernels<kScheme, kLimit, false>(v);
+Kernels pick_kernels(Vectorization v, bool limit_force, contact::RollingResistance rolling) noexcept {
+  using R = contact::RollingResistance;
+  if (rolling == R::on)
+    return limit_force ? pick_kernels<kScheme, kLimit, true, R::on>(v) : pick_kernels<kScheme, kLimit, false, R::on>(v);
+  return limit_force ? pick_kernels<kScheme, kLimit, true, R::off>(v) : pick_kernels<kScheme, kLimit, false, R::off>(v);
 }
-Kernels pick_kernels(Vectorization v, TangentialScheme scheme, CoulombLimit limit, bool limit_force) noexcept {
+Kernels pick_kernels(Vectorization v, TangentialScheme scheme, CoulombLimit limit, bool limit_force,
+                     contact::RollingResistance rolling) noexcept {
   using S = TangentialScheme;
   using L = CoulombLimit;
   if (scheme == S::synchronized)
-    return limit == L::spring_only ? pick_kernels<S::synchronized, L::spring_only>(v, limit_force)
-                                   : pick_kernels<S::synchronized, L::total_force>(v, limit_force);
-  return limit == L::spring_only ? pick_kernels<S::standard, L::spring_only>(v, limit_force)
-                                 : pick_kernels<S::standard, L::total_force>(v, limit_force);
+    return limit == L::spring_only ? pick_kernels<S::synchronized, L::spring_only>(v, limit_force, rolling)
+                                   : pick_kernels<S::synchronized, L::total_force>(v, limit_force, rolling);
+  return limit == L::spring_only ? pick_kernels<S::standard, L::spring_only>(v, limit_force, rolling)
+                                 : pick_kernels<S::standard, L::total_force>(v, limit_force, rolling);
 }
 
 bool finite(const Vec3& v) noexcept { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
@@ -417,7 +422,8 @@ FinesEngine::Impl::Impl(const bed::Bed& bed, const EngineConfig& cfg, double max
   if (config.vectorization == Vectorization::automatic) config.vectorization = best_vectorization();
   if (config.vectorization > best_vectorization())
     throw std::invalid_argument("percolation::FinesEngine: this processor lacks the requested vector instructions");
-  kernels = pick_kernels(config.vectorization, config.scheme, config.coulomb_limit, config.limit_force);
+  kernels = pick_kernels(config.vectorization, config.scheme, config.coulomb_limit, config.limit_force,
+                         pair_law.rolling_friction != 0.0 ? contact::RollingResistance::on : contact::RollingResistance::off);
   if (config.block_size == 0) config.block_size = 256;
   vertical = config.gravity_m_s2.x == 0.0 && config.gravity_m_s2.y == 0.0 && !std::signbit(config.gravity_m_s2.x) &&
              !std::signbit(config.gravity_m_s2.y);
@@ -1184,8 +1190,9 @@ double contact_law_seconds_per_evaluation(const EngineConfig& config, double bed
   if (!(bed_radius_m > 0.0) || !(fine_radius_m > 0.0)) refuse("contact_law_seconds_per_evaluation: radii must be > 0");
   Vectorization v = config.vectorization == Vectorization::automatic ? best_vectorization() : config.vectorization;
   if (v > best_vectorization()) refuse("this processor lacks the requested vector instructions");
-  const Kernels k = pick_kernels(v, config.scheme, config.coulomb_limit, config.limit_force);
   contact::HertzMindlinPair law = contact::make_hertz_mindlin_pair(config.bed_material, config.fine_material, config.coulomb_limit);
+  const Kernels k = pick_kernels(v, config.scheme, config.coulomb_limit, config.limit_force,
+                                 law.rolling_friction != 0.0 ? contact::RollingResistance::on : contact::RollingResistance::off);
   law.limit_force = config.limit_force;
   law.tangential_damping = config.tangential_damping;
   const double m = dem::sphere_mass(fine_radius_m, config.fine_material.density_kg_m3);

@@ -501,3 +501,29 @@ TEST(ContactRolling, HertzMindlinAppliesItWithTheElasticNormalForce) {
   expect_vec_near(rolling_i, {0, -0.2 * (r / 2) * fe, 0}, 1e-15 * fe);
   expect_vec_near(rolling_j, -rolling_i, 1e-15 * fe);
 }
+
+// RollingResistance::off (what the engines run when mu_r = 0) skips the rolling torque; it must give the
+// forces and torques that RollingResistance::on gives with mu_r = 0, over random states of both schemes.
+TEST(ContactRolling, OffGivesTheForcesOfOnWithZeroRollingFriction) {
+  const HertzMindlinPair p = make_hertz_mindlin_pair(paper_material(), paper_material());
+  std::mt19937_64 rng(17);
+  const double r = 1e-3;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec3 xj = Vec3{2 * r, 0, 0} + random_vec(rng, 2e-5);
+    const ContactGeometry g = sphere_sphere_geometry(sphere({0, 0, 0}, r, random_vec(rng, 0.1), random_vec(rng, 50.0)),
+                                                     sphere(xj, r, random_vec(rng, 0.1), random_vec(rng, 50.0)),
+                                                     trial % 2 ? TangentialScheme::synchronized : TangentialScheme::standard, 1e-6);
+    if (!g.touching()) continue;
+    const ContactCoefficients c = hertz_mindlin_coefficients(p, g);
+    const SpringDashpotSwitches sw{p.friction, 0.0, p.coulomb_limit, true};
+    Vec3 xi_on = random_vec(rng, 1e-7), xi_off = xi_on;
+    const ContactForces on = spring_dashpot_force<CoulombLimit::spring_only, true, RollingResistance::on>(c, sw, g, xi_on);
+    const ContactForces off = spring_dashpot_force<CoulombLimit::spring_only, true, RollingResistance::off>(c, sw, g, xi_off);
+    EXPECT_EQ(on.force_on_i_n, off.force_on_i_n);
+    EXPECT_EQ(on.torque_on_i_n_m, off.torque_on_i_n_m);  // == treats -0 and +0 as equal
+    EXPECT_EQ(on.torque_on_j_n_m, off.torque_on_j_n_m);
+    EXPECT_EQ(xi_on, xi_off);
+  }
+  EXPECT_EQ(rolling_of(SpringDashpotSwitches{0.5, 0.0}), RollingResistance::off);
+  EXPECT_EQ(rolling_of(SpringDashpotSwitches{0.5, 0.01}), RollingResistance::on);
+}

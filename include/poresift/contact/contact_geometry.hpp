@@ -212,10 +212,20 @@ struct SpringDashpotSwitches {
   bool limit_force = true;
 };
 
-// The Coulomb limit and limit_force as template parameters: a vectorised loop over contacts
-// must not contain a choice between laws (law.coulomb_limit and law.limit_force are then not
-// read; the overload below reads them and dispatches).
-template <CoulombLimit kLimit, bool kLimitForce>
+// Whether a law has rolling resistance (mu_r > 0). Without it the torque is zero and need not be
+// computed: a square root and a division per contact in a loop whose cost is its square roots
+// and divisions (the engines choose `off` when mu_r = 0; `on` with mu_r = 0 gives the same forces).
+enum class RollingResistance { off, on };
+
+constexpr RollingResistance rolling_of(const SpringDashpotSwitches& law) noexcept {
+  return law.rolling_friction != 0.0 ? RollingResistance::on : RollingResistance::off;
+}
+
+// The Coulomb limit, limit_force and rolling as template parameters: a vectorised loop over
+// contacts must not contain a choice between laws (law.coulomb_limit and law.limit_force are then
+// not read, nor law.rolling_friction with RollingResistance::off; the overload below reads them and
+// dispatches).
+template <CoulombLimit kLimit, bool kLimitForce, RollingResistance kRolling = RollingResistance::on>
 inline ContactForces spring_dashpot_force(const ContactCoefficients& c, const SpringDashpotSwitches& law,
                                           const ContactGeometry& g, Vec3& xi_m) noexcept {
   const double elastic_n = c.normal_stiffness_n_m * g.overlap_m;
@@ -226,8 +236,10 @@ inline ContactForces spring_dashpot_force(const ContactCoefficients& c, const Sp
   bool sliding = false;
   Vec3 tangential = tangential_spring_force<kLimit>(c.tangential_stiffness_n_m, c.tangential_damping_n_s_m,
                                                     law.friction, normal_n, v_t, xi_m, sliding);
-  Vec3 rolling = rolling_resistance_torque(law.rolling_friction, g.effective_radius_m, elastic_n,
-                                           g.relative_angular_velocity_rad_s, g.normal);
+  Vec3 rolling{};
+  if constexpr (kRolling == RollingResistance::on)
+    rolling = rolling_resistance_torque(law.rolling_friction, g.effective_radius_m, elastic_n,
+                                        g.relative_angular_velocity_rad_s, g.normal);
   return assemble_contact_forces(g, normal_n, tangential, sliding, rolling);
 }
 

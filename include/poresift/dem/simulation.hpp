@@ -18,7 +18,8 @@
 //
 // Threads (OpenMP): one parallel region per step runs the phases (HOOMD's one kernel per phase,
 // without a fork and join per phase). The particles are split into contiguous ranges of rows of
-// the neighbour list, one a thread (prepare_split: cut where an estimate of the work is equal);
+// the neighbour list, one a thread (prepare_split: cut where an estimate of the work, corrected
+// by how long each thread took over its last share, is equal: rebalance);
 // a thread drifts, sums, integrates and finishes only its own particles, and evaluates its rows'
 // pairs. A pair of its rows whose j belongs to another thread is evaluated by that thread as well,
 // from its own copy of the tangential spring (LAMMPS across processors with `newton off`): the
@@ -26,8 +27,9 @@
 // sum is then gravity, its pairs in (i, j) order (first those where it is j, then those where it
 // is i), then its walls in wall order, on one thread, whatever the team size: no atomics, no
 // reduction whose order depends on the thread count, results bit-identical for any number of
-// threads. A team's pair loops read half-step copies of v and w (written by the drift), since
-// the owners kick v and w as soon as their particles are finished. The neighbour rebuild runs on
+// threads. The drift's half kick goes to arrays of its own (half-step v and w), which the pair
+// loops and the walls read, since the owners kick v and w as soon as their particles are
+// finished while another thread may still read them. The neighbour rebuild runs on
 // one thread between the drift and the forces, on the steps that need it; the walls move before
 // the region.
 //
@@ -299,12 +301,23 @@ class Simulation {
   std::vector<std::size_t> incoming_cut_;
   std::vector<Vec3> incoming_history_;
   std::vector<std::uint8_t> incoming_touching_;
-  // v and w at the half step, written by the drift of a team: what its pair loops read, while
-  // the owners of the particles kick v and w.
+  // v and w at the half step (the drift's half kick; a frozen particle's velocity), what the pair
+  // loops and the walls read: so the owners of particles can kick v and w while another thread
+  // still reads them.
   std::vector<Vec3> half_step_velocity_;
   std::vector<Vec3> half_step_angular_velocity_;
   int split_team_ = 0;
   void prepare_split(int team);
+  // The measured side of the cut: each thread's share of the estimated work (work_share_, summing
+  // to 1), corrected at each split by how long each thread took over its last share (busy_), so
+  // that what the estimate misses (the cores' speeds, the walls, another process on the machine)
+  // is balanced too. A split changes who does what, never a result.
+  struct alignas(64) BusyClock {
+    std::int64_t ns = 0;
+  };
+  std::vector<BusyClock> busy_;
+  std::vector<double> work_share_;
+  void rebalance(std::size_t team);
   // This thread's moving particles, as slots of mobile_.
   std::pair<std::size_t, std::size_t> mobile_share() const noexcept;
   // Per pair: r* and m* (contact_geometry.hpp), fixed between rebuilds.
