@@ -233,14 +233,24 @@ CellList::PairGroups CellList::group_pairs() const {
           const Vec3 pi = sorted_position_[a];
           const double ri = sorted_radius_[a];
           const std::size_t first = slots.size();
+          std::size_t candidates = 0;
+          for (std::size_t r = 0; r < n_ranges; ++r) candidates += ranges[r].end - ranges[r].begin;
+          slots.resize(first + candidates);
+          std::size_t* out = slots.data() + first;
+          std::size_t kept = 0;
+          // Both tests fail unpredictably (half the candidates have the lower index, a few in
+          // ten are within the cutoff): every candidate is written and kept only if it passes,
+          // without a branch (a quarter off the DEM's rebuilds of a settling bed).
           for (std::size_t r = 0; r < n_ranges; ++r) {
             for (std::size_t b = ranges[r].begin; b < ranges[r].end; ++b) {
-              if (index_[b] <= i) continue;  // each unordered pair once, from its lower index
               const Vec3 d = difference(pi, sorted_position_[b]);
               const double cutoff_m = ri + sorted_radius_[b] + margin_m_;  // (r_i + r_j) + margin, as documented
-              if (norm2(d) < cutoff_m * cutoff_m) slots.push_back(b);
+              out[kept] = b;
+              // Each unordered pair once, from its lower index.
+              kept += static_cast<std::size_t>(index_[b] > i) & static_cast<std::size_t>(norm2(d) < cutoff_m * cutoff_m);
             }
           }
+          slots.resize(first + kept);
           // Groups are short (a few to a few tens of pairs): insertion sort by j.
           for (std::size_t u = first + 1; u < slots.size(); ++u) {
             const std::size_t key = slots[u];
@@ -268,7 +278,7 @@ std::vector<PointNeighbour> CellList::within(const Vec3& p, double distance_m) c
   return out;
 }
 
-void CellList::within(const Vec3& p, double distance_m, std::vector<PointNeighbour>& out) const {
+void CellList::within(const Vec3& p, double distance_m, std::vector<PointNeighbour>& out, NeighbourOrder order) const {
   out.clear();
   const double reach_m = max_radius_m_ + distance_m;  // no centre farther than this can qualify
   if (size() == 0 || !(reach_m > 0.0) || !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
@@ -307,12 +317,15 @@ void CellList::within(const Vec3& p, double distance_m, std::vector<PointNeighbo
   }
 
   const auto [nx, ny, nz] = n_cells_;
+  // first < n and count <= n on each axis, so a wrapped coordinate needs one subtraction at most
+  // (an integer division per cell was a tenth of a DEM rebuild's time).
+  const auto wrapped = [](std::size_t k, std::size_t n) { return k >= n ? k - n : k; };
   for (std::size_t iz = 0; iz < count[2]; ++iz) {
-    const std::size_t kz = (first[2] + iz) % nz;
+    const std::size_t kz = wrapped(first[2] + iz, nz);
     for (std::size_t iy = 0; iy < count[1]; ++iy) {
-      const std::size_t ky = (first[1] + iy) % ny;
+      const std::size_t ky = wrapped(first[1] + iy, ny);
       for (std::size_t ix = 0; ix < count[0]; ++ix) {
-        const std::size_t kx = (first[0] + ix) % nx;
+        const std::size_t kx = wrapped(first[0] + ix, nx);
         const std::size_t cell = kx + nx * (ky + ny * kz);
         for (std::size_t b = cell_start_[cell]; b < cell_start_[cell + 1]; ++b) {
           const double limit_m = sorted_radius_[b] + distance_m;
@@ -324,7 +337,8 @@ void CellList::within(const Vec3& p, double distance_m, std::vector<PointNeighbo
       }
     }
   }
-  std::sort(out.begin(), out.end(), [](const PointNeighbour& x, const PointNeighbour& y) { return x.index < y.index; });
+  if (order == NeighbourOrder::by_index)
+    std::sort(out.begin(), out.end(), [](const PointNeighbour& x, const PointNeighbour& y) { return x.index < y.index; });
 }
 
 }  // namespace poresift::bed

@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "poresift/bed/cell_list.hpp"
 
@@ -56,10 +59,15 @@ void NeighborList::build(const bed::Box& box, std::span<const Vec3> position_m, 
   }
   if (n == 0 || !(r_max > kSizeClassRatio * r_min)) {
     const bed::CellList cells(box, position_m, radius_m, skin_m_);
-    for (const auto& p : cells.pairs()) keep(p.i, p.j);  // sorted by (i, j)
+    struct Indices {
+      std::size_t i, j;
+    };
+    // The indices alone (the branch vectors are left uncomputed), sorted by (i, j).
+    for (const Indices& p : cells.pairs_as<Indices>([](const bed::NeighbourPair& q) { return Indices{q.i, q.j}; }))
+      keep(p.i, p.j);
   } else {
     find_pairs_by_size_class(box, position_m, radius_m, r_max, keep);
-    sort_pairs();
+    sort_pairs(n);
   }
   index_pairs(n);
 
@@ -143,45 +151,104 @@ void NeighborList::find_pairs_by_size_class(const bed::Box& box, std::span<const
   }
   std::vector<std::vector<std::size_t>> members(n_classes);
   for (std::size_t i = 0; i < n; ++i) members[class_of[i]].push_back(i);
-  std::vector<bed::CellList> grids;
-  grids.reserve(n_classes);
-  std::vector<Vec3> x;
-  std::vector<double> r;
-  for (std::size_t c = 0; c < n_classes; ++c) {
-    x.clear();
-    r.clear();
-    for (const std::size_t i : members[c]) {
-      x.push_back(position_m[i]);
-      r.push_back(radius_m[i]);
-    }
-    grids.emplace_back(box, x, r, skin_m_);
-    for (const auto& p : grids.back().pairs()) {
-      const std::size_t a = members[c][p.i], b = members[c][p.j];
-      keep(std::min(a, b), std::max(a, b));
-    }
+  // OpenMP tasks: each class's grid and its pairs, then the queries of the smaller spheres in
+  // chunks. Run inside a team's `omp single`, the team's other threads take tasks at its barrier
+  // (a rebuild of a polydisperse bed is a serial stretch otherwise); on one thread they run as
+  // they are created. Each task keeps its pairs apart; sort_pairs orders the union, so neither
+  // the tasks' order nor their threads change the list.
+  struct Found {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs;  // task_pairs_: capacity kept between builds
+    std::exception_ptr failure;
+  };
+  constexpr std::size_t kQueryChunks = 4;
+  if (task_pairs_.size() < n_classes + kQueryChunks) task_pairs_.resize(n_classes + kQueryChunks);
+  std::vector<Found> found;
+  found.reserve(n_classes + kQueryChunks);
+  for (std::size_t t = 0; t < n_classes + kQueryChunks; ++t) {
+    task_pairs_[t].clear();
+    found.push_back({task_pairs_[t], nullptr});
   }
-  std::vector<bed::PointNeighbour> near;
-  for (std::size_t small = 1; small < n_classes; ++small) {
-    for (const std::size_t i : members[small]) {
-      for (std::size_t large = 0; large < small; ++large) {
-        if (members[large].empty()) continue;
-        grids[large].within(position_m[i], radius_m[i] + skin_m_, near);  // |x_i - c_j| < r_j + r_i + skin
-        for (const auto& q : near) {
-          const std::size_t j = members[large][q.index];
-          keep(std::min(i, j), std::max(i, j));
+  std::vector<std::unique_ptr<bed::CellList>> grids(n_classes);
+  const auto guarded = [](Found& f, const auto& work) {
+    try {
+      work();
+    } catch (...) {
+      f.failure = std::current_exception();
+    }
+  };
+  for (std::size_t c = 0; c < n_classes; ++c) {
+#pragma omp task default(shared) firstprivate(c)
+    guarded(found[c], [&, c] {
+      std::vector<Vec3> x;
+      std::vector<double> r;
+      for (const std::size_t i : members[c]) {
+        x.push_back(position_m[i]);
+        r.push_back(radius_m[i]);
+      }
+      grids[c] = std::make_unique<bed::CellList>(box, x, r, skin_m_);
+      struct Indices {
+        std::size_t i, j;
+      };
+      for (const Indices& p :
+           grids[c]->pairs_as<Indices>([](const bed::NeighbourPair& q) { return Indices{q.i, q.j}; })) {
+        const std::size_t a = members[c][p.i], b = members[c][p.j];
+        found[c].pairs.emplace_back(static_cast<std::uint32_t>(std::min(a, b)), static_cast<std::uint32_t>(std::max(a, b)));
+      }
+    });
+  }
+#pragma omp taskwait
+  for (const Found& f : found)
+    if (f.failure) std::rethrow_exception(f.failure);
+  std::vector<std::size_t> smaller;  // the spheres of classes 1, 2, ...
+  for (std::size_t c = 1; c < n_classes; ++c) smaller.insert(smaller.end(), members[c].begin(), members[c].end());
+  for (std::size_t chunk = 0; chunk < kQueryChunks; ++chunk) {
+#pragma omp task default(shared) firstprivate(chunk)
+    guarded(found[n_classes + chunk], [&, chunk] {
+      Found& out = found[n_classes + chunk];
+      std::vector<bed::PointNeighbour> near;
+      const std::size_t begin = smaller.size() * chunk / kQueryChunks;
+      const std::size_t end = smaller.size() * (chunk + 1) / kQueryChunks;
+      for (std::size_t s = begin; s < end; ++s) {
+        const std::size_t i = smaller[s];
+        for (std::size_t large = 0; large < class_of[i]; ++large) {
+          if (members[large].empty()) continue;
+          // |x_i - c_j| < r_j + r_i + skin, in any order (sort_pairs orders them).
+          grids[large]->within(position_m[i], radius_m[i] + skin_m_, near, bed::CellList::NeighbourOrder::any);
+          for (const auto& q : near) {
+            const std::size_t j = members[large][q.index];
+            out.pairs.emplace_back(static_cast<std::uint32_t>(std::min(i, j)), static_cast<std::uint32_t>(std::max(i, j)));
+          }
         }
       }
-    }
+    });
+  }
+#pragma omp taskwait
+  for (const Found& f : found) {
+    if (f.failure) std::rethrow_exception(f.failure);
+    for (const auto& [a, b] : f.pairs) keep(a, b);
   }
 }
 
-void NeighborList::sort_pairs() {
-  std::vector<std::uint64_t> key(pair_i_.size());
-  for (std::size_t k = 0; k < key.size(); ++k) key[k] = (std::uint64_t{pair_i_[k]} << 32) | pair_j_[k];
-  std::sort(key.begin(), key.end());
-  for (std::size_t k = 0; k < key.size(); ++k) {
-    pair_i_[k] = static_cast<std::uint32_t>(key[k] >> 32);
-    pair_j_[k] = static_cast<std::uint32_t>(key[k] & 0xffffffffu);
+void NeighborList::sort_pairs(std::size_t n) {
+  const std::size_t n_pairs = pair_i_.size();
+  std::vector<std::uint32_t>& start = sort_start_;
+  start.assign(n + 1, 0);
+  for (const std::uint32_t i : pair_i_) ++start[i + 1];
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  std::vector<std::uint32_t>& by_i = sort_by_i_;
+  by_i.resize(n_pairs);
+  for (std::size_t k = 0; k < n_pairs; ++k) by_i[start[pair_i_[k]]++] = pair_j_[k];
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t row_begin = k;
+    const std::size_t row_end = start[i];  // after the fill: the end of row i
+    for (; k < row_end; ++k) {
+      const std::uint32_t j = by_i[k];
+      std::size_t u = k;
+      for (; u > row_begin && pair_j_[u - 1] > j; --u) pair_j_[u] = pair_j_[u - 1];
+      pair_j_[u] = j;
+      pair_i_[k] = static_cast<std::uint32_t>(i);
+    }
   }
 }
 

@@ -1000,9 +1000,11 @@ void Simulation::team_phases(std::exception_ptr& failure) {
   drift();
   const auto drift_end = clock();
   // Every thread reads the same slots after the drift's barrier, so all take the same branch;
-  // most steps need neither a sort nor a rebuild, and skip the single's barrier.
+  // most steps need neither a sort nor a rebuild, and skip the single's barrier. That barrier is
+  // OpenMP's (a system call, but rare): at it the other threads run the tasks a rebuild creates
+  // (NeighborList's size classes).
   if (split_stale || sort_due() || rebuild_due()) {
-#pragma omp single nowait
+#pragma omp single
     {
       try {
         refresh_neighbours();
@@ -1011,7 +1013,6 @@ void Simulation::team_phases(std::exception_ptr& failure) {
         failure = std::current_exception();
       }
     }
-    team_barrier();
   }
   if (failure) return;
   const auto forces_begin = clock();

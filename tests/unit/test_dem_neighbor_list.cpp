@@ -201,10 +201,8 @@ TEST(DemNeighborList, RefusesNonPositiveSkin) {
   EXPECT_THROW(NeighborList(-1.0), std::invalid_argument);
 }
 
-TEST(DemNeighborList, SizeRatioFiftyMatchesBruteForce) {
-  // 30 spheres of D = 5 mm among 4000 of D/50, randomly placed, x-y periodic: the size-class
-  // search (one grid per factor 2 in radius, point queries into the larger classes' grids) finds
-  // exactly the brute-force pairs, in (i, j) order, with a mixed interleaving of sizes.
+// 30 spheres of D = 5 mm among 4000 of D/50, randomly placed, x-y periodic, sizes interleaved.
+static Cloud size_ratio_fifty_cloud() {
   std::mt19937_64 rng(50);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Cloud c;
@@ -214,6 +212,13 @@ TEST(DemNeighborList, SizeRatioFiftyMatchesBruteForce) {
     c.r.push_back(i % 134 == 0 ? 0.0025 : 0.0025 / 50 * (0.8 + 0.4 * u(rng)));
     c.group.push_back(0);
   }
+  return c;
+}
+
+TEST(DemNeighborList, SizeRatioFiftyMatchesBruteForce) {
+  // The size-class search (one grid per factor 2 in radius, point queries into the larger
+  // classes' grids) finds exactly the brute-force pairs, in (i, j) order.
+  const Cloud c = size_ratio_fifty_cloud();
   GroupTable groups;
   NeighborList nl(0.0002);
   nl.build(c.box, c.x, c.r, c.group, groups);
@@ -228,4 +233,20 @@ TEST(DemNeighborList, SizeRatioFiftyMatchesBruteForce) {
   std::size_t big_small = 0;
   for (const auto& [i, j] : expected) big_small += (c.r[i] > 0.001) != (c.r[j] > 0.001);
   EXPECT_GT(big_small, 100u);  // the cross-class pairs are exercised
+}
+
+TEST(DemNeighborList, SizeClassTasksInATeamGiveTheSameList) {
+  // The size classes' grids and queries are OpenMP tasks; inside a team's single (as
+  // dem::Simulation builds) the other thread runs some of them. The list must be the one thread's.
+  const Cloud c = size_ratio_fifty_cloud();
+  GroupTable groups;
+  NeighborList alone(0.0002), team(0.0002);
+  alone.build(c.box, c.x, c.r, c.group, groups);
+#pragma omp parallel num_threads(2)
+#pragma omp single
+  team.build(c.box, c.x, c.r, c.group, groups);
+  ASSERT_EQ(team.pair_count(), alone.pair_count());
+  EXPECT_TRUE(std::equal(alone.first().begin(), alone.first().end(), team.first().begin()));
+  EXPECT_TRUE(std::equal(alone.neighbors().begin(), alone.neighbors().end(), team.neighbors().begin()));
+  EXPECT_TRUE(std::equal(alone.head().begin(), alone.head().end(), team.head().begin()));
 }

@@ -92,9 +92,13 @@ class CellList {
   // Every sphere that comes within distance_m of the point p: |p - c_i| < r_i + distance_m
   // (minimum image), sorted by index. With radii left empty this is "centres within distance_m".
   // distance_m may exceed a cell or the box; each sphere is still reported once, by its nearest
-  // image. The second form reuses out's storage, for callers that query many points.
+  // image. The second form reuses out's storage, for callers that query many points; with
+  // NeighbourOrder::any it leaves them in the order of the scan (cells, then slots), for callers
+  // that sort the results of many queries together anyway (dem::NeighborList).
+  enum class NeighbourOrder { by_index, any };
   std::vector<PointNeighbour> within(const Vec3& p, double distance_m) const;
-  void within(const Vec3& p, double distance_m, std::vector<PointNeighbour>& out) const;
+  void within(const Vec3& p, double distance_m, std::vector<PointNeighbour>& out,
+              NeighbourOrder order = NeighbourOrder::by_index) const;
 
  private:
   // The pairs in two passes, both in cell order so that they read memory in order. Pass 1

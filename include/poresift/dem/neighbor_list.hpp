@@ -6,7 +6,9 @@
 // bed::CellList (margin = skin; periodic axes by minimum image): one grid when the radii lie
 // within a factor 2, else one grid per size class (factor 2 apart) and point queries into the
 // grids of larger spheres, so that size ratios of 50 and more cost no more than a bed of equal
-// spheres (neighbor_list.cpp).
+// spheres (neighbor_list.cpp). The size classes' grids and queries are OpenMP tasks: called
+// from a team's `omp single` (dem::Simulation), the other threads share the work at its barrier;
+// the list does not depend on who found which pair (the pairs are sorted after).
 //
 // Rebuild rule (HOOMD-blue's and LAMMPS's `neigh_modify check yes`): rebuild as soon as any
 // particle has moved more than skin/2 from where it was at the last build. Why it is safe: a
@@ -30,6 +32,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "poresift/bed/bed.hpp"
@@ -110,7 +113,7 @@ class NeighborList {
   template <class Keep>
   void find_pairs_by_size_class(const bed::Box& box, std::span<const Vec3> position_m, std::span<const double> radius_m,
                                 double r_max, Keep& keep);
-  void sort_pairs();
+  void sort_pairs(std::size_t n);
   void index_pairs(std::size_t n);
 
   double skin_m_ = 0.0;
@@ -127,6 +130,9 @@ class NeighborList {
   std::vector<std::uint32_t> old_head_;
   std::vector<std::uint32_t> old_j_;
   std::vector<Vec3> old_history_;
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> task_pairs_;  // find_pairs_by_size_class
+  std::vector<std::uint32_t> sort_start_;
+  std::vector<std::uint32_t> sort_by_i_;
 };
 
 }  // namespace poresift::dem
