@@ -13,6 +13,19 @@
 
 namespace poresift::dem {
 
+namespace {
+
+struct PairIndices {
+  std::size_t i, j;
+};
+
+// A cell list's pairs, sorted by (i, j), as indices alone (their branch vectors left uncomputed).
+std::vector<PairIndices> pair_indices(const bed::CellList& cells) {
+  return cells.pairs_as<PairIndices>([](const bed::NeighbourPair& q) { return PairIndices{q.i, q.j}; });
+}
+
+}  // namespace
+
 MinimumImage::MinimumImage(const bed::Box& box) noexcept {
   for (int a = 0; a < 3; ++a) {
     const auto s = static_cast<std::size_t>(a);
@@ -58,13 +71,7 @@ void NeighborList::build(const bed::Box& box, std::span<const Vec3> position_m, 
     r_max = std::max(r_max, r);
   }
   if (n == 0 || !(r_max > kSizeClassRatio * r_min)) {
-    const bed::CellList cells(box, position_m, radius_m, skin_m_);
-    struct Indices {
-      std::size_t i, j;
-    };
-    // The indices alone (the branch vectors are left uncomputed), sorted by (i, j).
-    for (const Indices& p : cells.pairs_as<Indices>([](const bed::NeighbourPair& q) { return Indices{q.i, q.j}; }))
-      keep(p.i, p.j);
+    for (const PairIndices& p : pair_indices(bed::CellList(box, position_m, radius_m, skin_m_))) keep(p.i, p.j);
   } else {
     find_pairs_by_size_class(box, position_m, radius_m, r_max, keep);
     sort_pairs(n);
@@ -186,11 +193,7 @@ void NeighborList::find_pairs_by_size_class(const bed::Box& box, std::span<const
         r.push_back(radius_m[i]);
       }
       grids[c] = std::make_unique<bed::CellList>(box, x, r, skin_m_);
-      struct Indices {
-        std::size_t i, j;
-      };
-      for (const Indices& p :
-           grids[c]->pairs_as<Indices>([](const bed::NeighbourPair& q) { return Indices{q.i, q.j}; })) {
+      for (const PairIndices& p : pair_indices(*grids[c])) {
         const std::size_t a = members[c][p.i], b = members[c][p.j];
         found[c].pairs.emplace_back(static_cast<std::uint32_t>(std::min(a, b)), static_cast<std::uint32_t>(std::max(a, b)));
       }

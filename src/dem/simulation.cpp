@@ -395,7 +395,8 @@ void Simulation::take_user_velocities() {
     }
   }
   // The drift rewrites the moving particles' half-step values; a frozen one's is its velocity.
-  for (std::size_t a = 0; a < particles_.size(); ++a) {
+  // (FIRE writes velocities every step: no pass at all without frozen particles.)
+  for (std::size_t a = 0; a < particles_.size() && mobile_.size() < particles_.size(); ++a) {
     if (!particles_.frozen(a)) continue;
     half_step_velocity_[a] = particles_.velocity_m_s[a];
     half_step_angular_velocity_[a] = particles_.angular_velocity_rad_s[a];
