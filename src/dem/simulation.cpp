@@ -394,14 +394,15 @@ void Simulation::take_user_velocities() {
       particles_.angular_velocity_rad_s[a] = user_.angular_velocity_rad_s[order_[a]];
     }
   }
+  user_velocities_written_ = false;
   // The drift rewrites the moving particles' half-step values; a frozen one's is its velocity.
   // (FIRE writes velocities every step: no pass at all without frozen particles.)
-  for (std::size_t a = 0; a < particles_.size() && mobile_.size() < particles_.size(); ++a) {
+  if (mobile_.size() == particles_.size()) return;
+  for (std::size_t a = 0; a < particles_.size(); ++a) {
     if (!particles_.frozen(a)) continue;
     half_step_velocity_[a] = particles_.velocity_m_s[a];
     half_step_angular_velocity_[a] = particles_.angular_velocity_rad_s[a];
   }
-  user_velocities_written_ = false;
 }
 
 const NeighborList& Simulation::neighbor_list() const {

@@ -423,7 +423,7 @@ FinesEngine::Impl::Impl(const bed::Bed& bed, const EngineConfig& cfg, double max
   if (config.vectorization > best_vectorization())
     throw std::invalid_argument("percolation::FinesEngine: this processor lacks the requested vector instructions");
   kernels = pick_kernels(config.vectorization, config.scheme, config.coulomb_limit, config.limit_force,
-                         pair_law.rolling_friction != 0.0 ? contact::RollingResistance::on : contact::RollingResistance::off);
+                         contact::rolling_of(pair_law.rolling_friction));
   if (config.block_size == 0) config.block_size = 256;
   vertical = config.gravity_m_s2.x == 0.0 && config.gravity_m_s2.y == 0.0 && !std::signbit(config.gravity_m_s2.x) &&
              !std::signbit(config.gravity_m_s2.y);
@@ -1192,7 +1192,7 @@ double contact_law_seconds_per_evaluation(const EngineConfig& config, double bed
   if (v > best_vectorization()) refuse("this processor lacks the requested vector instructions");
   contact::HertzMindlinPair law = contact::make_hertz_mindlin_pair(config.bed_material, config.fine_material, config.coulomb_limit);
   const Kernels k = pick_kernels(v, config.scheme, config.coulomb_limit, config.limit_force,
-                                 law.rolling_friction != 0.0 ? contact::RollingResistance::on : contact::RollingResistance::off);
+                                 contact::rolling_of(law.rolling_friction));
   law.limit_force = config.limit_force;
   law.tangential_damping = config.tangential_damping;
   const double m = dem::sphere_mass(fine_radius_m, config.fine_material.density_kg_m3);

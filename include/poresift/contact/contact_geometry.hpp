@@ -217,8 +217,11 @@ struct SpringDashpotSwitches {
 // and divisions (the engines choose `off` when mu_r = 0; `on` with mu_r = 0 gives the same forces).
 enum class RollingResistance { off, on };
 
+constexpr RollingResistance rolling_of(double rolling_friction) noexcept {
+  return rolling_friction != 0.0 ? RollingResistance::on : RollingResistance::off;
+}
 constexpr RollingResistance rolling_of(const SpringDashpotSwitches& law) noexcept {
-  return law.rolling_friction != 0.0 ? RollingResistance::on : RollingResistance::off;
+  return rolling_of(law.rolling_friction);
 }
 
 // The Coulomb limit, limit_force and rolling as template parameters: a vectorised loop over

@@ -29,9 +29,10 @@
 // reduction whose order depends on the thread count, results bit-identical for any number of
 // threads. The drift's half kick goes to arrays of its own (half-step v and w), which the pair
 // loops and the walls read, since the owners kick v and w as soon as their particles are
-// finished while another thread may still read them. The neighbour rebuild runs on
-// one thread between the drift and the forces, on the steps that need it; the walls move before
-// the region.
+// finished while another thread may still read them. The neighbour rebuild runs between the
+// drift and the forces, on the steps that need it, in an `omp single` whose barrier lets the
+// other threads take the rebuild's tasks (NeighborList's size classes); the walls move before the
+// region.
 //
 // Spatial order (LAMMPS `atom_modify sort`, HOOMD SFCPackTuner): inside the engine the moving
 // particles are kept in the order of a grid of cells one cutoff (2 r_max + skin) wide, the longest
@@ -39,9 +40,10 @@
 // (steps that are multiples of it, and at construction). Why: a thread's static share of the
 // particle and pair loops is then one slab of space, so the pairs it gathers were written by
 // itself, not by the other core in the same step (a coherence miss per pair in insertion order;
-// two threads were slower than one), and the pairs that two threads share are few (one plane). Frozen particles come first, in their given relative order:
-// they are never written, and a moving particle's contacts with them are summed in increasing
-// frozen index, as percolation::FinesEngine does. The order is a function of the positions at
+// two threads were slower than one), and the pairs that two threads share are few (one plane).
+// Frozen particles come first, in their given relative order: they are never written, and a
+// moving particle's contacts with them are summed in increasing frozen index, as
+// percolation::FinesEngine does. The order is a function of the positions at
 // those steps (ties by given index), so it does not depend on the thread count, and it is part of
 // the DynamicState. A sort renames the neighbour list (NeighborList::relabel); it does not
 // rebuild it. Systems with fewer moving particles than spatial_sort_min_particles are not
@@ -243,7 +245,7 @@ class Simulation {
   void end_step();
   bool sort_due() const noexcept;
   bool rebuild_due() const noexcept;  // after the drift
-  void refresh_neighbours();          // one thread: sort, rebuild
+  void refresh_neighbours();          // one thread (and the rebuild's tasks): sort, rebuild
   void forces(double history_dt_s, bool kick);
   // The pair loops of this thread (its incoming pairs, its rows), then its particles finished.
   template <class Pair>
