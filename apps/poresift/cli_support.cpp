@@ -165,7 +165,7 @@ void ProgressBar::finish() {
 void add_long_run_options(CLI::App* app, int& threads, std::string& resume, bool& json, bool& quiet,
                           const std::string& json_description) {
   app->add_option("--threads", threads, "OpenMP threads (0: all; results do not depend on it)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(nonnegative_finite())
       ->default_val(0);
   app->add_option("--resume", resume, "Continue from DIR/checkpoint.json, written when a run is interrupted (SIGINT/SIGTERM)");
   app->add_flag("--json", json, json_description);

@@ -431,8 +431,8 @@ Subcommand add_bed_command(CLI::App& root) {
   app->add_option("--out", o->out, "Output directory (default: the recipe's stem + '-bed')");
   o->particles_opt = app->add_option("--particles", o->particles,
                                      "Number of spheres (scales the recipe's box, keeping its aspect ratio and sizes)")
-                         ->check(CLI::PositiveNumber);
-  o->seed_opt = app->add_option("--seed", o->seed, "Random seed (overrides the recipe's)")->check(CLI::NonNegativeNumber);
+                         ->check(positive_finite());
+  o->seed_opt = app->add_option("--seed", o->seed, "Random seed (overrides the recipe's)")->check(nonnegative_finite());
   add_long_run_options(app, o->threads, o->resume, o->json, o->quiet, "Print one JSON object (the summary)");
   return {app, [o] { return run(*o); }};
 }
