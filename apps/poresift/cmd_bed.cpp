@@ -222,7 +222,8 @@ nlohmann::json stages_json(const std::vector<bed::StageReport>& stages) {
                  {"wall_time", s.wall_time_s},
                  {"kinetic_energy_ratio", number_or_null(s.final_check.kinetic_energy_ratio)},
                  {"unbalanced_force_ratio", number_or_null(s.final_check.measures.unbalanced_force_ratio)},
-                 {"rattlers", s.final_check.measures.rattlers}});
+                 {"rattlers", s.final_check.measures.rattlers},
+                 {"neighbor_builds", s.neighbor_builds}});
   return a;
 }
 

@@ -357,7 +357,7 @@ CompressionResult compress_bed(const CompressionOptions& o, const ProgressCallba
       return result;
     }
     pr.stages.push_back({spec.name, out.steps, config.dt_s, static_cast<double>(out.steps) * config.dt_s, out.wall_time_s,
-                         out.last});
+                         out.last, sim.neighbor_build_count()});
     if (!target) break;
     const double mean = mean_pair_overlap_over_D(sim, D);
     ++iteration;

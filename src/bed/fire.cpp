@@ -44,8 +44,8 @@ double fire_mix(std::span<Vec3> v, std::span<const Vec3> f, std::span<Vec3> w, s
 }
 
 double fire_update(dem::Simulation& sim, const FireOptions& options, FireState& state) {
-  const dem::Particles& p = sim.particles();
-  return fire_mix(sim.velocities_m_s(), p.force_n, sim.angular_velocities_rad_s(), p.torque_n_m, options, state);
+  const dem::Simulation::UnorderedKinematics k = sim.unordered_kinematics();
+  return fire_mix(k.velocity_m_s, k.force_n, k.angular_velocity_rad_s, k.torque_n_m, options, state);
 }
 
 }  // namespace poresift::bed

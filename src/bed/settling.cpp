@@ -28,14 +28,14 @@ void validate(const SettlingOptions& o) {
     refuse("side_x_over_D and side_y_over_D must be finite and > 0");
   if (const std::string p = contact::validate_material(o.material); !p.empty()) refuse("material: " + p);
   if (!(o.gravity_m_s2 > 0.0 && std::isfinite(o.gravity_m_s2))) refuse("gravity_m_s2 must be finite and > 0");
-  if (!(o.time_step_fraction > 0.0 && o.time_step_fraction <= 0.3))
-    refuse("time_step_fraction must lie in (0, 0.3] (velocity Verlet on a network of springs)");
   if (!(o.skin_over_D > 0.0 && std::isfinite(o.skin_over_D))) refuse("skin_over_D must be finite and > 0");
   if (o.stages.empty()) refuse("at least one stage is needed");
   for (std::size_t s = 0; s < o.stages.size(); ++s) {
     const auto& st = o.stages[s];
     const std::string w = "stages[" + std::to_string(s) + "].";
     if (!(st.normal_stiffness_n_m > 0.0 && std::isfinite(st.normal_stiffness_n_m))) refuse(w + "normal_stiffness_n_m must be finite and > 0");
+    if (!(st.time_step_fraction > 0.0 && st.time_step_fraction <= 0.3))
+      refuse(w + "time_step_fraction must lie in (0, 0.3] (velocity Verlet on a network of springs)");
     const auto& c = st.criteria;
     if (!(c.kinetic_energy_ratio > 0.0) || !(c.unbalanced_force_ratio > 0.0))
       refuse(w + "criteria: kinetic_energy_ratio and unbalanced_force_ratio must be > 0");
@@ -64,6 +64,7 @@ std::vector<SettlingStage> SettlingOptions::default_settling_stages() {
   // 11.485 vs 11.488; 287 s instead of 433 s on 2 threads; docs/beds.md).
   SettlingStage soft;
   soft.normal_stiffness_n_m = 1e4;
+  soft.time_step_fraction = 0.1;
   soft.relaxation = Relaxation::damped;
   soft.criteria.kinetic_energy_ratio = 1e-4;
   soft.criteria.unbalanced_force_ratio = 1e-2;
@@ -74,6 +75,7 @@ std::vector<SettlingStage> SettlingOptions::default_settling_stages() {
   soft.criteria.max_time_s = 10.0;
   SettlingStage stiff = soft;
   stiff.normal_stiffness_n_m = 2e5;
+  stiff.time_step_fraction = 0.1;
   stiff.relaxation = Relaxation::fire;
   stiff.criteria.kinetic_energy_ratio = 1e-6;
   stiff.criteria.unbalanced_force_ratio = 1e-4;
@@ -103,11 +105,11 @@ SettlingOptions with_particles(const SettlingOptions& o, std::size_t n) {
   return s;
 }
 
-double settling_time_step(const SettlingOptions& o, double k) {
+double settling_time_step(const SettlingOptions& o, const SettlingStage& stage) {
   const auto classes = size_classes(o.distribution);
   const double d_min = classes.front().diameter_m;
   const double m_star = 0.5 * dem::sphere_mass(0.5 * d_min, o.material.density_kg_m3);
-  return o.time_step_fraction * dem::linear_contact_time(m_star, k);
+  return stage.time_step_fraction * dem::linear_contact_time(m_star, stage.normal_stiffness_n_m);
 }
 
 ProtocolResult settle_bed(const SettlingOptions& o, const ProgressCallback& progress, const ProtocolCheckpoint* resume) {
@@ -163,12 +165,12 @@ ProtocolResult settle_bed(const SettlingOptions& o, const ProgressCallback& prog
   for (std::size_t s = first; s < o.stages.size(); ++s) {
     const SettlingStage& stage = o.stages[s];
     dem::SimulationConfig config;
-    config.dt_s = settling_time_step(o, stage.normal_stiffness_n_m);
+    config.dt_s = settling_time_step(o, stage);
     config.gravity_m_s2 = {0.0, 0.0, -o.gravity_m_s2};
     config.model = dem::ContactModel::linear;
     config.linear_normal_stiffness_n_m = stage.normal_stiffness_n_m;
     config.skin_m = o.skin_over_D * D;
-    config.max_time_step_fraction = 1.001 * o.time_step_fraction;
+    config.max_time_step_fraction = 1.001 * stage.time_step_fraction;
     config.threads = o.threads;
     sim.emplace(particles, std::vector<contact::Material>{o.material}, walls, box, config);
     if (dynamics) sim->restore(*dynamics);
@@ -211,7 +213,7 @@ ProtocolResult settle_bed(const SettlingOptions& o, const ProgressCallback& prog
       return result;
     }
     result.stages.push_back({spec.name, out.steps, config.dt_s, static_cast<double>(out.steps) * config.dt_s,
-                             out.wall_time_s, out.last});
+                             out.wall_time_s, out.last, sim->neighbor_build_count()});
     // The next stage starts from rest in this one's static configuration, with its springs.
     particles = sim->particles();
     for (auto& v : particles.velocity_m_s) v = Vec3{};

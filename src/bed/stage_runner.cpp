@@ -94,10 +94,20 @@ StageOutcome run_stage(dem::Simulation& sim, const StageSpec& spec, std::size_t 
     out.stopped = true;
     return finish();
   }
+  // FIRE mixes the velocities after every step; `sim` is the simulation the observer is given.
+  const dem::Simulation::Observer fire_step = [&](const dem::Simulation&) { fire_update(sim, spec.fire, fire); };
   while (true) {
-    sim.step();
-    if (spec.relaxation == Relaxation::fire) fire_update(sim, spec.fire, fire);
-    ++out.steps;
+    // The steps up to the next check, report or step limit in one call: a team of threads then
+    // starts once per call rather than once per step (a parallel region's fork and join are two
+    // system calls in libgomp). Nothing is tested between those boundaries, so this is the same
+    // run as one step at a time.
+    const std::size_t to_check = check_every - out.steps % check_every;
+    const std::size_t to_report = spec.report_every_steps - out.steps % spec.report_every_steps;
+    const std::size_t to_limit = out.steps < max_steps ? max_steps - out.steps : 1;
+    const std::size_t chunk = std::min({to_check, to_report, to_limit});
+    if (spec.relaxation == Relaxation::fire) sim.run(chunk, fire_step, 1);
+    else sim.run(chunk);
+    out.steps += chunk;
     if (out.steps % check_every == 0 && check()) break;
     if (out.steps % spec.report_every_steps == 0 && !tell()) {
       out.stopped = true;

@@ -257,15 +257,14 @@ void NeighborList::sort_pairs(std::size_t n) {
 
 bool NeighborList::needs_rebuild(std::span<const Vec3> position_m, std::span<const std::uint32_t> movers) const noexcept {
   if (builds_ == 0 || built_at_.size() != position_m.size()) return true;
-  const double limit2 = 0.25 * skin_m_ * skin_m_;  // (skin/2)^2
+  DisplacementBound u;
   if (movers.empty()) {
-    for (std::size_t i = 0; i < position_m.size(); ++i)
-      if (norm2(image_(position_m[i] - built_at_[i])) > limit2) return true;
+    for (std::size_t i = 0; i < position_m.size(); ++i) u.add(image_(position_m[i] - built_at_[i]));
   } else {
-    for (const std::uint32_t i : movers)
-      if (norm2(image_(position_m[i] - built_at_[i])) > limit2) return true;
+    for (const std::uint32_t i : movers) u.add(image_(position_m[i] - built_at_[i]));
+    if (movers.size() < position_m.size()) u.add(Vec3{});  // the others did not move
   }
-  return false;
+  return exceeds_skin(u);
 }
 
 std::size_t NeighborList::find(std::size_t i, std::size_t j) const noexcept {

@@ -386,15 +386,22 @@ std::span<Vec3> Simulation::angular_velocities_rad_s() noexcept {
   return user_.angular_velocity_rad_s;
 }
 
+Simulation::UnorderedKinematics Simulation::unordered_kinematics() noexcept {
+  internal_velocities_written_ = true;
+  user_stale_ = true;  // particles()'s copy no longer has these velocities
+  return {particles_.velocity_m_s, particles_.angular_velocity_rad_s, particles_.force_n, particles_.torque_n_m};
+}
+
 void Simulation::take_user_velocities() {
-  if (!user_velocities_written_) return;
-  if (permuted_) {
+  if (!user_velocities_written_ && !internal_velocities_written_) return;
+  if (permuted_ && user_velocities_written_) {
     for (std::size_t a = 0; a < order_.size(); ++a) {
       particles_.velocity_m_s[a] = user_.velocity_m_s[order_[a]];
       particles_.angular_velocity_rad_s[a] = user_.angular_velocity_rad_s[order_[a]];
     }
   }
   user_velocities_written_ = false;
+  internal_velocities_written_ = false;
   // The drift rewrites the moving particles' half-step values; a frozen one's is its velocity.
   // (FIRE writes velocities every step: no pass at all without frozen particles.)
   if (mobile_.size() == particles_.size()) return;
@@ -442,7 +449,7 @@ int Simulation::threads() const noexcept { return config_.threads > 0 ? config_.
 
 void Simulation::reset_thread_slots(int team) {
   if (slots_.size() < static_cast<std::size_t>(team)) slots_.resize(static_cast<std::size_t>(team));
-  for (ThreadSlot& s : slots_) s = ThreadSlot{0.0, std::numeric_limits<std::size_t>::max()};
+  for (ThreadSlot& s : slots_) s = ThreadSlot{DisplacementBound{}, std::numeric_limits<std::size_t>::max()};
 }
 
 std::size_t Simulation::first_non_finite() const noexcept {
@@ -645,7 +652,7 @@ void Simulation::drift() {
   const double dt = config_.dt_s;
   const double half_dt = 0.5 * dt;
   const MinimumImage image = image_;
-  double max_d2 = 0.0;
+  DisplacementBound moved;
   const auto [s_begin, s_end] = mobile_share();
   // The half kick goes to arrays of its own, which the pair loops and the walls read: so an owner
   // can kick its particles (finish_particles) while another thread's pair loop still reads them.
@@ -660,18 +667,19 @@ void Simulation::drift() {
     if (px) wrap_coordinate(xp.x, lo.x, len.x);
     if (py) wrap_coordinate(xp.y, lo.y, len.y);
     if (pz) wrap_coordinate(xp.z, lo.z, len.z);
-    max_d2 = std::max(max_d2, norm2(image(xp - reference[p])));
+    moved.add(image(xp - reference[p]));
   }
-  slots_[static_cast<std::size_t>(omp_get_thread_num())].max_displacement2_m2 = max_d2;
+  slots_[static_cast<std::size_t>(omp_get_thread_num())].displacement = moved;
   team_barrier();
 }
 
 bool Simulation::sort_due() const noexcept { return sorting_ && step_ % config_.spatial_sort_period_steps == 0; }
 
 bool Simulation::rebuild_due() const noexcept {
-  double max_d2 = 0.0;
-  for (const ThreadSlot& s : slots_) max_d2 = std::max(max_d2, s.max_displacement2_m2);
-  return max_d2 > neighbors_.rebuild_distance2();  // the half-skin rule, strictly more than skin/2
+  DisplacementBound moved;
+  for (const ThreadSlot& s : slots_) moved.merge(s.displacement);
+  if (mobile_.size() < particles_.size()) moved.add(Vec3{});  // the frozen particles stay put
+  return neighbors_.exceeds_skin(moved);  // neighbor_list.hpp
 }
 
 void Simulation::refresh_neighbours() {

@@ -135,7 +135,14 @@ void read_settling(const Reader& rd, const toml::table& root, bed::SettlingOptio
   rd.positive(*t, w, "gravity", o.gravity_m_s2);
   rd.number_in(*t, w, "lattice_gap", o.lattice_gap, 0.0, INFINITY, false, false);
   rd.number_in(*t, w, "lattice_jitter", o.lattice_jitter, 0.0, 1.0, false, false);
-  rd.number_in(*t, w, "time_step_fraction", o.time_step_fraction, 0.0, 0.3, true, false);
+  // A fraction for every stage; a stage's own key overrides it.
+  std::optional<double> every_stage_fraction;
+  if (t->get("time_step_fraction") != nullptr) {
+    double f = 0.0;
+    rd.number_in(*t, w, "time_step_fraction", f, 0.0, 0.3, true, false);
+    every_stage_fraction = f;
+    for (bed::SettlingStage& s : o.stages) s.time_step_fraction = f;
+  }
   rd.positive(*t, w, "skin", o.skin_over_D);
   if (const toml::node* n = t->get("stage")) {
     const auto* a = n->as_array();
@@ -146,13 +153,15 @@ void read_settling(const Reader& rd, const toml::table& root, bed::SettlingOptio
       const std::string ws = fmt::format("settling.stage[{}]", i);
       const auto& st = *(*a)[i].as_table();
       rd.check_keys(st, ws, {"stiffness", "relaxation", "kinetic_energy_ratio", "unbalanced_force_ratio", "displacement",
-                             "check_interval", "max_time"});
+                             "check_interval", "max_time", "time_step_fraction"});
       bed::SettlingStage s = defaults[std::min<std::size_t>(i, 1)];
       if (st.get("stiffness") == nullptr) rd.fail(&st, ws + ".stiffness", "required key missing (linear k_n, N/m)");
       rd.positive(st, ws, "stiffness", s.normal_stiffness_n_m);
       if (const auto r = rd.choice(st, ws, "relaxation", {"damped", "fire"})) s.relaxation = relaxation(*r);
       else s.relaxation = i == 0 ? bed::Relaxation::damped : bed::Relaxation::fire;
       read_criteria(rd, st, ws, s.criteria);
+      if (every_stage_fraction) s.time_step_fraction = *every_stage_fraction;
+      rd.number_in(st, ws, "time_step_fraction", s.time_step_fraction, 0.0, 0.3, true, false);
       o.stages.push_back(s);
     }
   }

@@ -94,7 +94,27 @@ TEST(BedConfig, SettlingParses) {
   EXPECT_EQ(o.stages[1].criteria.unbalanced_force_ratio, 2e-4);
   // Unset criteria keep the defaults of their position.
   EXPECT_EQ(o.stages[1].criteria.check_interval_s, bed::SettlingOptions::default_settling_stages()[1].criteria.check_interval_s);
+  EXPECT_EQ(o.stages[0].time_step_fraction, 0.1);  // the default
+  EXPECT_EQ(o.stages[1].time_step_fraction, 0.1);
   EXPECT_TRUE(c.output.vtk);
+}
+
+TEST(BedConfig, TimeStepFractionForEveryStageAndPerStage) {
+  const std::string every = edit(kSettle, "side = 20\n", "side = 20\ntime_step_fraction = 0.12\n");
+  const auto a = io::parse_bed_config(every, "bed.toml").settling;
+  EXPECT_EQ(a.stages[0].time_step_fraction, 0.12);
+  EXPECT_EQ(a.stages[1].time_step_fraction, 0.12);
+  const std::string one = edit(every, "stiffness = 1e6\n", "stiffness = 1e6\ntime_step_fraction = 0.05\n");
+  const auto b = io::parse_bed_config(one, "bed.toml").settling;
+  EXPECT_EQ(b.stages[0].time_step_fraction, 0.12);
+  EXPECT_EQ(b.stages[1].time_step_fraction, 0.05);
+  try {
+    io::parse_bed_config(edit(kSettle, "stiffness = 1e6\n", "stiffness = 1e6\ntime_step_fraction = 0.4\n"), "bed.toml");
+    ADD_FAILURE() << "a fraction above 0.3 was taken";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(e.message.find("settling.stage[1].time_step_fraction"), std::string::npos) << e.message;
+    EXPECT_NE(e.message.find("(0, 0.3]"), std::string::npos) << e.message;
+  }
 }
 
 TEST(BedConfig, CompressionParses) {

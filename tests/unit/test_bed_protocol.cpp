@@ -208,7 +208,11 @@ TEST(BedSettling, TimeStepIsAFractionOfTheSmallestContactTime) {
   o.distribution.kind = bed::SizeDistributionKind::uniform;
   o.distribution.half_width = 0.5;
   const double m_star = 0.5 * dem::sphere_mass(0.5 * 2.5e-3, 2500.0);  // two 2.5 mm spheres
-  EXPECT_NEAR(bed::settling_time_step(o, 1e4), 0.1 * std::numbers::pi * std::sqrt(m_star / 1e4), 1e-15);
+  bed::SettlingStage stage;
+  stage.normal_stiffness_n_m = 1e4;
+  stage.time_step_fraction = 0.1;
+  EXPECT_NEAR(bed::settling_time_step(o, stage), 0.1 * std::numbers::pi * std::sqrt(m_star / 1e4), 1e-15);
+  for (const auto& s : bed::SettlingOptions::default_settling_stages()) EXPECT_EQ(s.time_step_fraction, 0.1);
 }
 
 TEST(BedSettling, WithParticlesKeepsTheAspectRatio) {
@@ -236,8 +240,8 @@ TEST(BedSettling, RefusesBadOptions) {
   o.stages.clear();
   EXPECT_NE(message_of([&] { bed::validate(o); }).find("at least one stage"), std::string::npos);
   o = {};
-  o.time_step_fraction = 0.5;
-  EXPECT_NE(message_of([&] { bed::validate(o); }).find("time_step_fraction"), std::string::npos);
+  o.stages[1].time_step_fraction = 0.5;
+  EXPECT_NE(message_of([&] { bed::validate(o); }).find("stages[1].time_step_fraction"), std::string::npos);
   o = {};
   o.stages[1].normal_stiffness_n_m = -1.0;
   EXPECT_NE(message_of([&] { bed::validate(o); }).find("stages[1].normal_stiffness_n_m"), std::string::npos);

@@ -1,6 +1,6 @@
-// dem::NeighborList against brute force: the same pairs after a build, the half-skin rebuild rule
-// firing exactly when some particle has moved more than skin/2 (and never missing a touching pair
-// before that), tangential history carried over a rebuild, and group exclusions.
+// dem::NeighborList against brute force: the same pairs after a build, the rebuild rule firing
+// exactly when two particles may have closed in by more than the skin (and never missing a
+// touching pair before that), tangential history carried over a rebuild, and group exclusions.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -105,7 +105,18 @@ TEST(DemNeighborList, MatchesBruteForceAndIsSortedCsr) {
   }
 }
 
-TEST(DemNeighborList, HalfSkinRuleTriggersExactlyWhenNeeded) {
+// The largest |u_i - u_j| over all pairs, by brute force: what the rule bounds.
+double largest_relative_displacement(const std::vector<Vec3>& u) {
+  double m2 = 0.0;
+  for (std::size_t i = 0; i < u.size(); ++i)
+    for (std::size_t j = i + 1; j < u.size(); ++j) m2 = std::max(m2, norm2(u[i] - u[j]));
+  return std::sqrt(m2);
+}
+
+// A random walk with a common drift (along z, as under gravity, and sideways): the list is
+// rebuilt exactly when both bounds of the rule (twice the largest displacement, the diagonal of
+// the displacements' box) exceed the skin, and between rebuilds every touching pair is listed.
+void walk_and_check(double drift_per_move_over_skin, Vec3 drift_direction, std::size_t expect_rebuilds_at_least) {
   std::mt19937_64 rng(7);
   Cloud c = random_cloud(rng, 400, {true, true, false});
   GroupTable groups;
@@ -116,17 +127,21 @@ TEST(DemNeighborList, HalfSkinRuleTriggersExactlyWhenNeeded) {
   EXPECT_FALSE(nl.needs_rebuild(c.x));
   std::vector<Vec3> displacement(c.x.size());  // since the last build
   std::normal_distribution<double> step(0.0, 0.03 * skin);
-  std::size_t rebuilds = 0;
+  const Vec3 drift = (drift_per_move_over_skin * skin / norm(drift_direction)) * drift_direction;
+  std::size_t rebuilds = 0, kept_past_half_skin = 0;
   for (int move = 0; move < 400; ++move) {
     double max_d2 = 0.0;
+    Vec3 lo{1e9, 1e9, 1e9}, hi{-1e9, -1e9, -1e9};
     for (std::size_t i = 0; i < c.x.size(); ++i) {
-      const Vec3 s{step(rng), step(rng), step(rng)};
+      const Vec3 s = drift + Vec3{step(rng), step(rng), step(rng)};
       c.x[i] += s;
       displacement[i] += s;
       max_d2 = std::max(max_d2, norm2(displacement[i]));
+      lo = {std::min(lo.x, displacement[i].x), std::min(lo.y, displacement[i].y), std::min(lo.z, displacement[i].z)};
+      hi = {std::max(hi.x, displacement[i].x), std::max(hi.y, displacement[i].y), std::max(hi.z, displacement[i].z)};
     }
     wrap(c);
-    const bool expected = max_d2 > 0.25 * skin * skin;
+    const bool expected = max_d2 > 0.25 * skin * skin && norm2(hi - lo) > skin * skin;
     ASSERT_EQ(nl.needs_rebuild(c.x), expected) << "move " << move;
     if (expected) {
       nl.build(c.box, c.x, c.r, c.group, groups);
@@ -134,14 +149,84 @@ TEST(DemNeighborList, HalfSkinRuleTriggersExactlyWhenNeeded) {
       std::fill(displacement.begin(), displacement.end(), Vec3{});
       ASSERT_EQ(listed(nl), brute_force(c, skin, groups)) << "move " << move;
     } else {
-      // The guarantee: every touching pair is still listed.
+      // What the rule promises, and why it is enough: no two particles closed in by more than
+      // the skin, so every touching pair is still listed.
+      ASSERT_LE(largest_relative_displacement(displacement), skin) << "move " << move;
+      if (max_d2 > 0.25 * skin * skin) ++kept_past_half_skin;
       const PairSet touching = brute_force(c, 0.0, groups);
       const PairSet have = listed(nl);
       for (const auto& p : touching) ASSERT_TRUE(have.count(p)) << "missed touching pair at move " << move;
     }
   }
-  EXPECT_GT(rebuilds, 3u);  // the walk is long enough to test the rule several times
+  EXPECT_GE(rebuilds, expect_rebuilds_at_least);  // the walk is long enough to test the rule several times
   EXPECT_EQ(nl.build_count(), rebuilds + 1);
+  // With a drift the half-skin rule alone would have rebuilt at some of these moves.
+  if (drift_per_move_over_skin > 0.0) {
+    EXPECT_GT(kept_past_half_skin, 10u);
+  }
+}
+
+TEST(DemNeighborList, RebuildRuleTriggersExactlyWhenNeededInARandomWalk) { walk_and_check(0.0, {0, 0, 1}, 4); }
+
+TEST(DemNeighborList, RebuildRuleTriggersExactlyWhenNeededUnderACommonDrift) {
+  walk_and_check(0.02, {0.2, 0.1, -1.0}, 3);
+}
+
+TEST(DemNeighborList, TranslationAloneNeverNeedsARebuild) {
+  std::mt19937_64 rng(3);
+  Cloud c = random_cloud(rng, 300, {true, true, false});
+  GroupTable groups;
+  const double skin = 0.0004;
+  NeighborList nl(skin);
+  nl.build(c.box, c.x, c.r, c.group, groups);
+  for (Vec3& x : c.x) x += Vec3{3.0 * skin, -2.0 * skin, -5.0 * skin};
+  wrap(c);
+  EXPECT_FALSE(nl.needs_rebuild(c.x));
+  // One particle more than the skin off the common motion: now two may have closed in.
+  c.x[17] += Vec3{0.0, 0.0, 1.01 * skin};
+  wrap(c);
+  EXPECT_TRUE(nl.needs_rebuild(c.x));
+}
+
+TEST(DemNeighborList, ParticlesThatDoNotMoveCountInTheSpread) {
+  // Movers falling together past a bed at rest close in on it: only the movers' displacements
+  // are common to them, not to the bed.
+  std::mt19937_64 rng(5);
+  Cloud c = random_cloud(rng, 300, {true, true, false});
+  GroupTable groups;
+  const double skin = 0.0004;
+  NeighborList nl(skin);
+  nl.build(c.box, c.x, c.r, c.group, groups);
+  std::vector<std::uint32_t> movers;
+  for (std::uint32_t i = 0; i < c.x.size(); i += 2) movers.push_back(i);
+  for (const std::uint32_t i : movers) c.x[i] += Vec3{0.0, 0.0, -1.2 * skin};
+  wrap(c);
+  EXPECT_TRUE(nl.needs_rebuild(c.x, movers));  // 1.2 skin against the bed
+  std::vector<std::uint32_t> all(c.x.size());
+  for (std::uint32_t i = 0; i < all.size(); ++i) all[i] = i;
+  for (std::uint32_t i = 1; i < c.x.size(); i += 2) c.x[i] += Vec3{0.0, 0.0, -1.2 * skin};
+  wrap(c);
+  EXPECT_FALSE(nl.needs_rebuild(c.x, all));  // everything moved together
+  EXPECT_FALSE(nl.needs_rebuild(c.x));
+}
+
+TEST(DemNeighborList, DisplacementBoundIsTheSmallerOfItsTwoBounds) {
+  DisplacementBound u;
+  EXPECT_EQ(u.pair_bound2(), 0.0);  // nothing moved
+  u.add({0.0, 0.0, -3.0});
+  u.add({0.0, 0.0, 0.0});
+  EXPECT_DOUBLE_EQ(u.pair_bound2(), 9.0);  // a falling column over a bed at rest: the spread, not 2 x 3
+  DisplacementBound v;
+  v.add({1.0, 0.0, 0.0});
+  v.add({0.0, 1.0, 0.0});
+  v.add({-1.0, 0.0, 0.0});
+  v.add({0.0, -1.0, 0.0});
+  v.add({0.0, 0.0, 1.0});
+  v.add({0.0, 0.0, -1.0});
+  EXPECT_DOUBLE_EQ(v.pair_bound2(), 4.0);  // a star: twice the largest (the box diagonal is sqrt(12))
+  DisplacementBound w = u;
+  w.merge(v);
+  EXPECT_DOUBLE_EQ(w.pair_bound2(), std::min(36.0, 4.0 + 4.0 + 16.0));
 }
 
 TEST(DemNeighborList, HistorySurvivesRebuild) {

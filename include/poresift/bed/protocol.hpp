@@ -121,6 +121,9 @@ struct StageReport {
   double simulated_time_s = 0.0;
   double wall_time_s = 0.0;
   StaticCheck final_check;
+  // Neighbour-list builds of the stage's simulation (dem::NeighborList's rebuild rule; a resumed
+  // stage counts from the resume). What a stage's wall time depends on besides its steps.
+  std::size_t neighbor_builds = 0;
 };
 
 struct ProtocolResult {

@@ -24,11 +24,17 @@
 // validation test and the report compare the throat statistics of the two-stage protocol with a
 // one-stage settle at the final stiffness.
 //
-// Time step: time_step_fraction x pi sqrt(m*_min / k_n) (the linear contact time of the two
-// smallest spheres, dem/timestep.hpp), per stage; 0.1 by default. At 0.2 (the engine's guard)
-// a dense bed never comes to rest: with every sphere in several contacts the dashpot-damped
+// Time step: a stage's time_step_fraction x pi sqrt(m*_min / k_n) (the linear contact time of
+// the two smallest spheres, dem/timestep.hpp); 0.1 by default. Near 0.2 (the engine's guard) a
+// dense bed never comes to rest: with every sphere in several contacts the dashpot-damped
 // network is at the edge of velocity Verlet's stability and keeps ~1e-4 of its potential energy
-// as jitter (measured: unbalanced-force ratio stuck at 0.4-0.5 for 10 s; 0.14 still at 0.17).
+// as jitter (unbalanced-force ratio stuck at 0.4-0.5 for 10 s at 0.2; a w = 0 bed at 0.14 stuck
+// at 0.08, 15,000 spheres, and 0.17 stalls a w = 0.5 bed's FIRE stage at 2.3e-3). The fraction
+// is of the smallest pair's contact time, so a wide distribution, where few contacts are
+// between two of its smallest spheres, can settle with a larger one: studies/beds/settled-w0.5.toml
+// sets 0.14 for its settle (29 % fewer steps, the same beds within their seed-to-seed scatter:
+// docs/beds.md). The stiff stage's step count does not shrink with a longer step (its last
+// spheres creep on a physical time scale).
 // Skin: skin_over_D x D.
 //
 // Static (equilibrium.hpp), the stages' defaults:
@@ -53,6 +59,7 @@ struct SettlingStage {
   double normal_stiffness_n_m = 1e4;  // linear k_n (k_t = 2/7 k_n)
   Relaxation relaxation = Relaxation::damped;
   StaticCriteria criteria;
+  double time_step_fraction = 0.1;  // of pi sqrt(m*_min / k_n), in (0, 0.3]
 };
 
 struct SettlingOptions {
@@ -68,7 +75,6 @@ struct SettlingOptions {
   double gravity_m_s2 = 9.81;
   double lattice_gap = 0.05;    // lattice_release.hpp
   double lattice_jitter = 0.5;
-  double time_step_fraction = 0.1;
   double skin_over_D = 0.2;
   std::vector<SettlingStage> stages = default_settling_stages();
   FireOptions fire;
@@ -94,8 +100,8 @@ SettlingOptions with_particles(const SettlingOptions& options, std::size_t n);
 // The stages in words, e.g. "settle k_n = 1e+04 N/m (damped) -> k_n = 1e+06 N/m (fire)".
 std::string describe(const SettlingOptions& options);
 
-// The linear contact time step of a stage: fraction x pi sqrt(m*_min / k_n), m*_min of the two
-// smallest spheres of the distribution at the material's density.
-double settling_time_step(const SettlingOptions& options, double normal_stiffness_n_m);
+// The linear contact time step of a stage: its fraction x pi sqrt(m*_min / k_n), m*_min of the
+// two smallest spheres of the distribution at the material's density.
+double settling_time_step(const SettlingOptions& options, const SettlingStage& stage);
 
 }  // namespace poresift::bed

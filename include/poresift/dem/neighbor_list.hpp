@@ -10,11 +10,15 @@
 // from a team's `omp single` (dem::Simulation), the other threads share the work at its barrier;
 // the list does not depend on who found which pair (the pairs are sorted after).
 //
-// Rebuild rule (HOOMD-blue's and LAMMPS's `neigh_modify check yes`): rebuild as soon as any
-// particle has moved more than skin/2 from where it was at the last build. Why it is safe: a
-// pair that was not listed had d_ij >= r_i + r_j + skin; while neither particle has moved more
-// than skin/2 the distance has shrunk by less than skin, so d_ij > r_i + r_j: the pair cannot
-// be touching. needs_rebuild() implements exactly this test (strictly more than skin/2).
+// Rebuild rule: a pair that was not listed had d_ij >= r_i + r_j + skin at the build; since
+// then its distance has shrunk by at most |u_i - u_j|, u the particles' displacements since the
+// build, so while every |u_i - u_j| <= skin no unlisted pair can be touching. Two bounds on
+// max |u_i - u_j| come from one pass over the displacements (DisplacementBound): twice the
+// largest |u_i| (the half-skin rule of HOOMD-blue and LAMMPS's `neigh_modify check yes`), and the
+// diagonal of the box that holds all u_i. The list is rebuilt only when both exceed the skin
+// (strictly). The second bound is why a column falling as one body, or the part of a bed still
+// in flight above a part already at rest (displacements from 0 to v t, all along g), rebuilds
+// half as often as under the half-skin rule alone, and a translated system never.
 //
 // Storage, flat (compressed sparse rows, HOOMD `head_list[i] + n`): particle i's partners j > i
 // are neighbors()[head()[i] + n] for n < head()[i + 1] - head()[i], sorted by j, so the flat
@@ -29,6 +33,7 @@
 // contact law when the spheres separated, is not needed.
 //
 // Cost: a rebuild allocates (the cell list); the step loop between rebuilds does not.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -61,6 +66,31 @@ class MinimumImage {
   double half_[3] = {0.0, 0.0, 0.0};
 };
 
+// What the rebuild rule needs to know of the displacements since the last build, gathered in
+// one pass (and merged across threads: max and min only, so independent of the split).
+struct DisplacementBound {
+  double max_norm2 = 0.0;  // the largest |u_i|^2
+  Vec3 lo{kNoDisplacement, kNoDisplacement, kNoDisplacement};     // componentwise min of the u_i
+  Vec3 hi{-kNoDisplacement, -kNoDisplacement, -kNoDisplacement};  // and max
+  static constexpr double kNoDisplacement = 1e300;  // empty: lo > hi
+
+  void add(const Vec3& u) noexcept {
+    max_norm2 = std::max(max_norm2, norm2(u));
+    lo = {std::min(lo.x, u.x), std::min(lo.y, u.y), std::min(lo.z, u.z)};
+    hi = {std::max(hi.x, u.x), std::max(hi.y, u.y), std::max(hi.z, u.z)};
+  }
+  void merge(const DisplacementBound& o) noexcept {
+    max_norm2 = std::max(max_norm2, o.max_norm2);
+    lo = {std::min(lo.x, o.lo.x), std::min(lo.y, o.lo.y), std::min(lo.z, o.lo.z)};
+    hi = {std::max(hi.x, o.hi.x), std::max(hi.y, o.hi.y), std::max(hi.z, o.hi.z)};
+  }
+  // An upper bound on max_ij |u_i - u_j|^2: the smaller of (2 max |u_i|)^2 and the box diagonal^2.
+  double pair_bound2() const noexcept {
+    if (lo.x > hi.x) return 0.0;
+    return std::min(4.0 * max_norm2, norm2(hi - lo));
+  }
+};
+
 class NeighborList {
  public:
   NeighborList() = default;
@@ -72,14 +102,15 @@ class NeighborList {
   void build(const bed::Box& box, std::span<const Vec3> position_m, std::span<const double> radius_m,
              std::span<const std::uint32_t> group, const GroupTable& groups);
 
-  // The half-skin rule: whether any particle (of `movers`, or all when movers is empty) moved
-  // more than skin/2 since the last build. Always true before the first build.
+  // The rebuild rule (above) over the displacements of `movers` (all particles when empty) since
+  // the last build; the other particles count as not moved (u = 0: a bed at rest under a
+  // falling cloud is part of the spread). Always true before the first build.
   bool needs_rebuild(std::span<const Vec3> position_m, std::span<const std::uint32_t> movers = {}) const noexcept;
-  // The same test in pieces, for an integrator that folds it into its drift loop: a particle
-  // needs a rebuild when the squared minimum-image distance from reference_positions()[i]
-  // exceeds rebuild_distance2() (empty reference: no list built yet).
+  // The same test in pieces, for an integrator that folds it into its drift loop: u_i is the
+  // minimum-image difference of position i from reference_positions()[i] (empty reference: no
+  // list built yet), gathered into a DisplacementBound.
   std::span<const Vec3> reference_positions() const noexcept { return built_at_; }
-  double rebuild_distance2() const noexcept { return 0.25 * skin_m_ * skin_m_; }
+  bool exceeds_skin(const DisplacementBound& u) const noexcept { return u.pair_bound2() > skin_m_ * skin_m_; }
 
   double skin() const noexcept { return skin_m_; }
   std::size_t build_count() const noexcept { return builds_; }

@@ -5,7 +5,8 @@
 // One step (LAMMPS/LIGGGHTS fix nve/sphere + pair gran, HOOMD "small operations"):
 //   1. half kick    v += (dt/2) F/m,  w += (dt/2) T/I          (moving particles only)
 //   2. drift        x += dt v, wrapped into the box on periodic axes; walls move by dt v_wall
-//   3. neighbours   rebuilt if any particle moved more than skin/2 (neighbor_list.hpp)
+//   3. neighbours   rebuilt when two particles may have closed in by more than the skin
+//                   since the last build (the rule in neighbor_list.hpp)
 //   4. forces       at x(t+dt) with v(t+dt/2): pairs, walls, gravity. Each contact's history is
 //                   first advanced by contact::update_tangential_history with the configured
 //                   scheme; contact::sphere_sphere_geometry supplies the half-step normal
@@ -57,7 +58,7 @@
 // Cost model (why the loops look as they do): in a settling or percolating system most listed
 // pairs and most (particle, wall) slots are not touching at any step. Those cost one distance
 // test and no writes: a pair's history and outputs are cleared only on the step it separates,
-// and nothing else reads an unflagged pair. The half-skin displacement test is folded into the
+// and nothing else reads an unflagged pair. The rebuild rule's displacement pass is folded into the
 // drift.
 //
 // Blow-up detection: after each step every moving particle's position and velocity must be
@@ -192,6 +193,16 @@ class Simulation {
   // particles()'s array: write through it before the next step.
   std::span<Vec3> velocities_m_s() noexcept;
   std::span<Vec3> angular_velocities_rad_s() noexcept;
+  // The same for drivers whose arithmetic does not depend on which particle is which (FIRE's
+  // sums and mixing): the velocities, angular velocities, forces and torques in the engine's own
+  // order (order()), without the copies into the given order that particles() makes. Writes take
+  // effect as those through velocities_m_s() do; use one of the two between two steps, not both.
+  // (FIRE at 15,000 spheres spent about a fifth of its step in those copies.)
+  struct UnorderedKinematics {
+    std::span<Vec3> velocity_m_s, angular_velocity_rad_s;
+    std::span<const Vec3> force_n, torque_n_m;
+  };
+  UnorderedKinematics unordered_kinematics() noexcept;
   // A servo wall's target pressure (Pa, finite, >= 0), read afresh at every step. Throws
   // std::invalid_argument for another kind of wall or a bad value.
   void set_servo_target_pressure(std::size_t wall, double pressure_pa);
@@ -204,6 +215,7 @@ class Simulation {
   // The internal order: order()[a] = the particle at internal slot a (diagnostics, tests).
   std::span<const std::uint32_t> order() const noexcept { return order_; }
   std::size_t step_count() const noexcept { return step_; }
+  std::size_t neighbor_build_count() const noexcept { return neighbors_.build_count(); }
   double time_s() const noexcept { return static_cast<double>(step_) * config_.dt_s; }
   const TimeStepReport& time_step_report() const noexcept { return time_report_; }
 
@@ -333,7 +345,7 @@ class Simulation {
   // Per-thread results of a step's loops, combined in thread order by one thread (max and min
   // only, so the result does not depend on the team size). Padded against false sharing.
   struct alignas(64) ThreadSlot {
-    double max_displacement2_m2 = 0.0;
+    DisplacementBound displacement;  // of the thread's movers since the last build
     std::size_t first_non_finite = 0;
   };
   std::vector<ThreadSlot> slots_;
@@ -369,6 +381,7 @@ class Simulation {
   mutable Particles user_;
   mutable bool user_stale_ = true;
   bool user_velocities_written_ = false;
+  bool internal_velocities_written_ = false;  // through unordered_kinematics()
   mutable NeighborList user_neighbors_;
   mutable bool user_neighbors_stale_ = true;
 };

@@ -36,7 +36,7 @@
 //   gravity = 9.81                   # m/s^2, along -z
 //   lattice_gap = 0.05               # lattice_release.hpp
 //   lattice_jitter = 0.5
-//   time_step_fraction = 0.1         # of pi sqrt(m*_min / k_n)
+//   time_step_fraction = 0.1         # of pi sqrt(m*_min / k_n), for every stage (settling.hpp)
 //   skin = 0.2                       # Verlet skin, in D
 //   [[settling.stage]]               # the stages in order (default: the two of settling.hpp)
 //   stiffness = 1e4                  # (required) linear k_n, N/m
@@ -46,6 +46,7 @@
 //   displacement = 1e-4              #   second's for later ones); displacement in D per check
 //   check_interval = 0.01            #   (s), < 0 to skip the test
 //   max_time = 10                    # s of simulated time before giving up
+//   time_step_fraction = 0.14        # this stage's (over the one above), in (0, 0.3]
 //
 //   [compression]                    # protocol = "compression"
 //   packing = "packing.csv"          # compress this packing (a bed file, relative to the recipe;
