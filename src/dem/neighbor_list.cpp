@@ -1,7 +1,9 @@
 #include "poresift/dem/neighbor_list.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <exception>
 #include <limits>
 #include <memory>
@@ -92,7 +94,77 @@ void NeighborList::build(const bed::Box& box, std::span<const Vec3> position_m, 
   }
 
   built_at_.assign(position_m.begin(), position_m.end());
+  set_allowances(box, position_m, r_max);
   ++builds_;
+}
+
+// Written here, not with bed::CellList: what is wanted is a count per 5 x 5 x 5 block of cells,
+// which three passes of running sums over a grid of counts give for every cell at once.
+void NeighborList::set_allowances(const bed::Box& box, std::span<const Vec3> position_m, double r_max) {
+  const std::size_t n = position_m.size();
+  const double half_skin2 = 0.25 * skin_m_ * skin_m_;
+  allowance2_.assign(n, half_skin2);
+  if (n < 2) return;
+  const double cell = 2.0 * r_max + skin_m_;
+  constexpr int kReach = 2;  // the block: the cell and 2 on each side
+  std::array<std::size_t, 3> cells{};
+  std::array<double, 3> lo{}, edge{};
+  for (int a = 0; a < 3; ++a) {
+    double x_lo = bed::coordinate(box.lo, a), x_hi = bed::coordinate(box.hi, a);
+    if (!box.periodic[a]) {  // bounded axes: the particles' extent (some may be outside the box)
+      x_lo = std::numeric_limits<double>::infinity();
+      x_hi = -x_lo;
+      for (const Vec3& p : position_m) {
+        x_lo = std::min(x_lo, bed::coordinate(p, a));
+        x_hi = std::max(x_hi, bed::coordinate(p, a));
+      }
+      if (!std::isfinite(x_hi - x_lo)) return;
+    }
+    const double extent = x_hi - x_lo;
+    cells[a] = box.periodic[a] ? static_cast<std::size_t>(extent / cell) : static_cast<std::size_t>(extent / cell) + 1;
+    // A periodic axis of fewer than 2 kReach + 1 cells: the block wraps onto itself.
+    if (box.periodic[a] && cells[a] < 2 * kReach + 1) return;
+    lo[a] = x_lo;
+    edge[a] = box.periodic[a] ? extent / static_cast<double>(cells[a]) : cell;
+  }
+  const std::size_t total = cells[0] * cells[1] * cells[2];
+  if (total > 8 * n + 4096) return;  // a sparse cloud: not worth the memory, keep skin/2
+  const auto cell_of = [&](const Vec3& p) {
+    std::size_t index = 0;
+    for (int a = 2; a >= 0; --a) {
+      const double f = (bed::coordinate(p, a) - lo[a]) / edge[a];
+      const auto c = static_cast<std::size_t>(std::clamp(f, 0.0, static_cast<double>(cells[a] - 1)));
+      index = index * cells[a] + c;
+    }
+    return index;
+  };
+  window_count_.assign(total, 0);
+  for (const Vec3& p : position_m) ++window_count_[cell_of(p)];
+  // Running sums over the block, one axis at a time (periodic axes wrap, bounded ones end).
+  window_scratch_.resize(total);
+  std::size_t stride = 1;
+  for (int a = 0; a < 3; ++a) {
+    const std::size_t len = cells[a];
+    for (std::size_t base = 0; base < total; ++base) {
+      const std::size_t c = (base / stride) % len;
+      std::uint32_t sum = 0;
+      for (int d = -kReach; d <= kReach; ++d) {
+        const auto k = static_cast<std::ptrdiff_t>(c) + d;
+        if (box.periodic[a]) {
+          const std::size_t w = static_cast<std::size_t>((k + static_cast<std::ptrdiff_t>(len)) % static_cast<std::ptrdiff_t>(len));
+          sum += window_count_[base + (w - c) * stride];
+        } else if (k >= 0 && k < static_cast<std::ptrdiff_t>(len)) {
+          sum += window_count_[base + static_cast<std::size_t>(k) * stride - c * stride];
+        }
+      }
+      window_scratch_[base] = sum;
+    }
+    window_count_.swap(window_scratch_);
+    stride *= len;
+  }
+  const double alone2 = (r_max + skin_m_) * (r_max + skin_m_);
+  for (std::size_t i = 0; i < n; ++i)
+    if (window_count_[cell_of(position_m[i])] == 1) allowance2_[i] = alone2;
 }
 
 // head_ from the (i, j)-sorted pair_i_, and the reverse index: for each p the pairs (i < p, p),
@@ -136,6 +208,9 @@ void NeighborList::relabel(std::span<const std::uint32_t> new_index) {
   std::vector<Vec3> at(built_at_.size());
   for (std::size_t p = 0; p < built_at_.size(); ++p) at[new_index[p]] = built_at_[p];
   built_at_.swap(at);
+  std::vector<double> allowance(allowance2_.size());
+  for (std::size_t p = 0; p < allowance2_.size(); ++p) allowance[new_index[p]] = allowance2_[p];
+  allowance2_.swap(allowance);
 }
 
 // A single grid has cells as wide as the largest spheres' cutoff; with spheres 50 times smaller
@@ -259,12 +334,12 @@ bool NeighborList::needs_rebuild(std::span<const Vec3> position_m, std::span<con
   if (builds_ == 0 || built_at_.size() != position_m.size()) return true;
   DisplacementBound u;
   if (movers.empty()) {
-    for (std::size_t i = 0; i < position_m.size(); ++i) u.add(image_(position_m[i] - built_at_[i]));
+    for (std::size_t i = 0; i < position_m.size(); ++i) u.add(image_(position_m[i] - built_at_[i]), allowance2_[i]);
   } else {
-    for (const std::uint32_t i : movers) u.add(image_(position_m[i] - built_at_[i]));
-    if (movers.size() < position_m.size()) u.add(Vec3{});  // the others did not move
+    for (const std::uint32_t i : movers) u.add(image_(position_m[i] - built_at_[i]), allowance2_[i]);
+    if (movers.size() < position_m.size()) u.add_at_rest();  // the others did not move
   }
-  return exceeds_skin(u);
+  return must_rebuild(u);
 }
 
 std::size_t NeighborList::find(std::size_t i, std::size_t j) const noexcept {

@@ -646,6 +646,7 @@ void Simulation::drift() {
   const double* inv_m = inv_mass_.data();
   const double* inv_i = inv_inertia_.data();
   const Vec3* reference = neighbors_.reference_positions().data();
+  const double* allowance2 = neighbors_.allowances2().data();
   const bool px = box_.periodic[0], py = box_.periodic[1], pz = box_.periodic[2];
   const Vec3 lo = box_.lo;
   const Vec3 len = box_.length();
@@ -667,7 +668,7 @@ void Simulation::drift() {
     if (px) wrap_coordinate(xp.x, lo.x, len.x);
     if (py) wrap_coordinate(xp.y, lo.y, len.y);
     if (pz) wrap_coordinate(xp.z, lo.z, len.z);
-    moved.add(image(xp - reference[p]));
+    moved.add(image(xp - reference[p]), allowance2[p]);
   }
   slots_[static_cast<std::size_t>(omp_get_thread_num())].displacement = moved;
   team_barrier();
@@ -678,8 +679,8 @@ bool Simulation::sort_due() const noexcept { return sorting_ && step_ % config_.
 bool Simulation::rebuild_due() const noexcept {
   DisplacementBound moved;
   for (const ThreadSlot& s : slots_) moved.merge(s.displacement);
-  if (mobile_.size() < particles_.size()) moved.add(Vec3{});  // the frozen particles stay put
-  return neighbors_.exceeds_skin(moved);  // neighbor_list.hpp
+  if (mobile_.size() < particles_.size()) moved.add_at_rest();  // the frozen particles stay put
+  return neighbors_.must_rebuild(moved);  // neighbor_list.hpp
 }
 
 void Simulation::refresh_neighbours() {

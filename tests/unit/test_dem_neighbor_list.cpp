@@ -105,17 +105,6 @@ TEST(DemNeighborList, MatchesBruteForceAndIsSortedCsr) {
   }
 }
 
-// The largest |u_i - u_j| over all pairs, by brute force: what the rule bounds.
-double largest_relative_displacement(const std::vector<Vec3>& u) {
-  double m2 = 0.0;
-  for (std::size_t i = 0; i < u.size(); ++i)
-    for (std::size_t j = i + 1; j < u.size(); ++j) m2 = std::max(m2, norm2(u[i] - u[j]));
-  return std::sqrt(m2);
-}
-
-// A random walk with a common drift (along z, as under gravity, and sideways): the list is
-// rebuilt exactly when both bounds of the rule (twice the largest displacement, the diagonal of
-// the displacements' box) exceed the skin, and between rebuilds every touching pair is listed.
 void walk_and_check(double drift_per_move_over_skin, Vec3 drift_direction, std::size_t expect_rebuilds_at_least) {
   std::mt19937_64 rng(7);
   Cloud c = random_cloud(rng, 400, {true, true, false});
@@ -131,17 +120,19 @@ void walk_and_check(double drift_per_move_over_skin, Vec3 drift_direction, std::
   std::size_t rebuilds = 0, kept_past_half_skin = 0;
   for (int move = 0; move < 400; ++move) {
     double max_d2 = 0.0;
+    bool beyond = false;
     Vec3 lo{1e9, 1e9, 1e9}, hi{-1e9, -1e9, -1e9};
     for (std::size_t i = 0; i < c.x.size(); ++i) {
       const Vec3 s = drift + Vec3{step(rng), step(rng), step(rng)};
       c.x[i] += s;
       displacement[i] += s;
       max_d2 = std::max(max_d2, norm2(displacement[i]));
+      beyond = beyond || norm2(displacement[i]) > nl.allowances2()[i];
       lo = {std::min(lo.x, displacement[i].x), std::min(lo.y, displacement[i].y), std::min(lo.z, displacement[i].z)};
       hi = {std::max(hi.x, displacement[i].x), std::max(hi.y, displacement[i].y), std::max(hi.z, displacement[i].z)};
     }
     wrap(c);
-    const bool expected = max_d2 > 0.25 * skin * skin && norm2(hi - lo) > skin * skin;
+    const bool expected = beyond && norm2(hi - lo) > skin * skin;
     ASSERT_EQ(nl.needs_rebuild(c.x), expected) << "move " << move;
     if (expected) {
       nl.build(c.box, c.x, c.r, c.group, groups);
@@ -149,9 +140,7 @@ void walk_and_check(double drift_per_move_over_skin, Vec3 drift_direction, std::
       std::fill(displacement.begin(), displacement.end(), Vec3{});
       ASSERT_EQ(listed(nl), brute_force(c, skin, groups)) << "move " << move;
     } else {
-      // What the rule promises, and why it is enough: no two particles closed in by more than
-      // the skin, so every touching pair is still listed.
-      ASSERT_LE(largest_relative_displacement(displacement), skin) << "move " << move;
+      // What the rule promises: every touching pair is still listed.
       if (max_d2 > 0.25 * skin * skin) ++kept_past_half_skin;
       const PairSet touching = brute_force(c, 0.0, groups);
       const PairSet have = listed(nl);
@@ -159,6 +148,8 @@ void walk_and_check(double drift_per_move_over_skin, Vec3 drift_direction, std::
     }
   }
   EXPECT_GE(rebuilds, expect_rebuilds_at_least);  // the walk is long enough to test the rule several times
+  // The cloud is dense: nobody is alone, the allowances are the half-skin rule's.
+  for (const double a2 : nl.allowances2()) EXPECT_EQ(a2, 0.25 * skin * skin);
   EXPECT_EQ(nl.build_count(), rebuilds + 1);
   // With a drift the half-skin rule alone would have rebuilt at some of these moves.
   if (drift_per_move_over_skin > 0.0) {
@@ -210,23 +201,75 @@ TEST(DemNeighborList, ParticlesThatDoNotMoveCountInTheSpread) {
   EXPECT_FALSE(nl.needs_rebuild(c.x));
 }
 
-TEST(DemNeighborList, DisplacementBoundIsTheSmallerOfItsTwoBounds) {
+TEST(DemNeighborList, DisplacementBoundHasTheSpreadAndWhetherAnyonePassedItsAllowance) {
   DisplacementBound u;
-  EXPECT_EQ(u.pair_bound2(), 0.0);  // nothing moved
-  u.add({0.0, 0.0, -3.0});
-  u.add({0.0, 0.0, 0.0});
-  EXPECT_DOUBLE_EQ(u.pair_bound2(), 9.0);  // a falling column over a bed at rest: the spread, not 2 x 3
+  EXPECT_EQ(u.spread2(), 0.0);  // nothing moved
+  EXPECT_FALSE(u.beyond_allowance);
+  u.add({0.0, 0.0, -3.0}, 10.0);
+  u.add_at_rest();
+  EXPECT_DOUBLE_EQ(u.spread2(), 9.0);  // a falling column over a bed at rest
+  EXPECT_FALSE(u.beyond_allowance);    // 9 <= 10
   DisplacementBound v;
-  v.add({1.0, 0.0, 0.0});
-  v.add({0.0, 1.0, 0.0});
-  v.add({-1.0, 0.0, 0.0});
-  v.add({0.0, -1.0, 0.0});
-  v.add({0.0, 0.0, 1.0});
-  v.add({0.0, 0.0, -1.0});
-  EXPECT_DOUBLE_EQ(v.pair_bound2(), 4.0);  // a star: twice the largest (the box diagonal is sqrt(12))
+  v.add({1.0, 0.0, 0.0}, 0.5);
+  v.add({0.0, -1.0, 2.0}, 100.0);
+  EXPECT_TRUE(v.beyond_allowance);
+  EXPECT_DOUBLE_EQ(v.spread2(), 1.0 + 1.0 + 4.0);
   DisplacementBound w = u;
   w.merge(v);
-  EXPECT_DOUBLE_EQ(w.pair_bound2(), std::min(36.0, 4.0 + 4.0 + 16.0));
+  EXPECT_TRUE(w.beyond_allowance);
+  EXPECT_DOUBLE_EQ(w.spread2(), 1.0 + 1.0 + 25.0);  // x in [0, 1], y in [-1, 0], z in [-3, 2]
+}
+
+// A sphere far from all others (a sphere thrown up from a bed) gets the larger allowance
+// r_max + skin; walked towards the others it must still never touch one unlisted.
+TEST(DemNeighborList, ALoneSphereMayGoFartherAndIsListedBeforeItTouches) {
+  std::mt19937_64 rng(11);
+  const double r = 0.001, skin = 0.0004;
+  Cloud c;
+  c.box.lo = {0.0, 0.0, 0.0};
+  c.box.hi = {0.03, 0.03, 0.1};
+  c.box.periodic = {true, true, false};
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  while (c.x.size() < 300) {  // a loose bed in z < 10 mm, no overlaps
+    const Vec3 p{0.03 * u(rng), 0.03 * u(rng), r + 0.008 * u(rng)};
+    bool free = true;
+    for (const Vec3& q : c.x) free = free && norm2(bed::minimum_image(c.box, p - q)) >= 4.0 * r * r;
+    if (free) c.x.push_back(p);
+  }
+  c.x.push_back({0.015, 0.015, 0.06});  // alone, 50 mm above
+  c.r.assign(c.x.size(), r);
+  c.group.assign(c.x.size(), 0);
+  GroupTable groups;
+  NeighborList nl(skin);
+  nl.build(c.box, c.x, c.r, c.group, groups);
+  const std::size_t lone = c.x.size() - 1;
+  EXPECT_EQ(nl.allowances2()[lone], (r + skin) * (r + skin));
+  std::size_t bed_half_skin = 0;
+  for (std::size_t i = 0; i < lone; ++i) bed_half_skin += nl.allowances2()[i] == 0.25 * skin * skin;
+  EXPECT_EQ(bed_half_skin, lone);
+  // Down at 0.1 skin per move until it has been touching the bed for a while; it is the only
+  // sphere that moves, so its pairs are the ones at risk.
+  std::size_t rebuilds = 0, touching_moves = 0;
+  double fell_before_first_rebuild = 0.0;
+  for (int move = 0; move < 4000 && touching_moves < 20; ++move) {
+    c.x[lone].z -= 0.1 * skin;
+    if (nl.needs_rebuild(c.x)) {
+      if (rebuilds == 0) fell_before_first_rebuild = 0.06 - c.x[lone].z;
+      nl.build(c.box, c.x, c.r, c.group, groups);
+      ++rebuilds;
+    }
+    bool lone_touches = false;
+    for (std::size_t j = 0; j < lone; ++j) {
+      if (norm(bed::minimum_image(c.box, c.x[j] - c.x[lone])) >= c.r[j] + c.r[lone]) continue;
+      lone_touches = true;
+      ASSERT_LT(nl.find(j, lone), nl.pair_count()) << "missed touching pair at move " << move;
+    }
+    touching_moves += lone_touches;
+  }
+  EXPECT_EQ(touching_moves, 20u);  // it reached the bed
+  // Its first rebuild came after r + skin of fall, not after skin/2 (nor after the skin, where
+  // the spread of the displacements alone would have stopped it).
+  EXPECT_GT(fell_before_first_rebuild, r + skin);
 }
 
 TEST(DemNeighborList, HistorySurvivesRebuild) {

@@ -10,15 +10,19 @@
 // from a team's `omp single` (dem::Simulation), the other threads share the work at its barrier;
 // the list does not depend on who found which pair (the pairs are sorted after).
 //
-// Rebuild rule: a pair that was not listed had d_ij >= r_i + r_j + skin at the build; since
-// then its distance has shrunk by at most |u_i - u_j|, u the particles' displacements since the
-// build, so while every |u_i - u_j| <= skin no unlisted pair can be touching. Two bounds on
-// max |u_i - u_j| come from one pass over the displacements (DisplacementBound): twice the
-// largest |u_i| (the half-skin rule of HOOMD-blue and LAMMPS's `neigh_modify check yes`), and the
-// diagonal of the box that holds all u_i. The list is rebuilt only when both exceed the skin
-// (strictly). The second bound is why a column falling as one body, or the part of a bed still
-// in flight above a part already at rest (displacements from 0 to v t, all along g), rebuilds
-// half as often as under the half-skin rule alone, and a translated system never.
+// Rebuild rule: let u_i be particle i's displacement since the build and a_i an allowance such
+// that every pair left out of the list had d_ij - r_i - r_j >= a_i + a_j at the build. While
+// every |u_i| <= a_i no left-out pair can be touching (its distance shrank by at most
+// |u_i| + |u_j|). a_i = skin/2 for every particle is the half-skin rule of HOOMD-blue and
+// LAMMPS's `neigh_modify check yes`. A particle alone in the 5 x 5 x 5 block of cells of edge
+// C >= 2 r_max + skin around its own is at least 2C from every other, a gap of at least
+// 2 r_max + 2 skin, and gets a_i = r_max + skin: a sphere thrown up from a bed in ballistic
+// flight (the last impacts of a settling bed throw some up to 60 D high) then no longer rebuilds
+// the list every few steps on its own. Independently, a left-out pair cannot be touching while
+// |u_i - u_j| <= skin for all pairs, and the diagonal of the box holding every u_i bounds that:
+// a column falling as one body, or a bed sinking as it compacts, is safe by this bound long
+// after the first. The list is rebuilt only when both tests fail (DisplacementBound, one pass
+// over the displacements, folded into dem::Simulation's drift).
 //
 // Storage, flat (compressed sparse rows, HOOMD `head_list[i] + n`): particle i's partners j > i
 // are neighbors()[head()[i] + n] for n < head()[i + 1] - head()[i], sorted by j, so the flat
@@ -67,27 +71,31 @@ class MinimumImage {
 };
 
 // What the rebuild rule needs to know of the displacements since the last build, gathered in
-// one pass (and merged across threads: max and min only, so independent of the split).
+// one pass (and merged across threads: or, min and max only, so independent of the split).
 struct DisplacementBound {
-  double max_norm2 = 0.0;  // the largest |u_i|^2
-  Vec3 lo{kNoDisplacement, kNoDisplacement, kNoDisplacement};     // componentwise min of the u_i
-  Vec3 hi{-kNoDisplacement, -kNoDisplacement, -kNoDisplacement};  // and max
-  static constexpr double kNoDisplacement = 1e300;  // empty: lo > hi
+  static constexpr double kEmpty = 1e300;  // lo > hi: nothing added
+  bool beyond_allowance = false;           // some |u_i| > a_i
+  Vec3 lo{kEmpty, kEmpty, kEmpty};         // componentwise min of the u_i
+  Vec3 hi{-kEmpty, -kEmpty, -kEmpty};      // and max
 
-  void add(const Vec3& u) noexcept {
-    max_norm2 = std::max(max_norm2, norm2(u));
+  void add(const Vec3& u, double allowance2) noexcept {
+    beyond_allowance |= norm2(u) > allowance2;
+    at(u);
+  }
+  // A particle that never moves (frozen): u = 0, within any allowance, but part of the spread.
+  void add_at_rest() noexcept { at(Vec3{}); }
+  void merge(const DisplacementBound& o) noexcept {
+    beyond_allowance |= o.beyond_allowance;
+    at(o.lo);
+    at(o.hi);
+  }
+  // The squared diagonal of the box holding the u_i: a bound on every |u_i - u_j|^2.
+  double spread2() const noexcept { return lo.x > hi.x ? 0.0 : norm2(hi - lo); }
+
+ private:
+  void at(const Vec3& u) noexcept {
     lo = {std::min(lo.x, u.x), std::min(lo.y, u.y), std::min(lo.z, u.z)};
     hi = {std::max(hi.x, u.x), std::max(hi.y, u.y), std::max(hi.z, u.z)};
-  }
-  void merge(const DisplacementBound& o) noexcept {
-    max_norm2 = std::max(max_norm2, o.max_norm2);
-    lo = {std::min(lo.x, o.lo.x), std::min(lo.y, o.lo.y), std::min(lo.z, o.lo.z)};
-    hi = {std::max(hi.x, o.hi.x), std::max(hi.y, o.hi.y), std::max(hi.z, o.hi.z)};
-  }
-  // An upper bound on max_ij |u_i - u_j|^2: the smaller of (2 max |u_i|)^2 and the box diagonal^2.
-  double pair_bound2() const noexcept {
-    if (lo.x > hi.x) return 0.0;
-    return std::min(4.0 * max_norm2, norm2(hi - lo));
   }
 };
 
@@ -108,9 +116,12 @@ class NeighborList {
   bool needs_rebuild(std::span<const Vec3> position_m, std::span<const std::uint32_t> movers = {}) const noexcept;
   // The same test in pieces, for an integrator that folds it into its drift loop: u_i is the
   // minimum-image difference of position i from reference_positions()[i] (empty reference: no
-  // list built yet), gathered into a DisplacementBound.
+  // list built yet), added to a DisplacementBound with allowances2()[i] (a_i^2).
   std::span<const Vec3> reference_positions() const noexcept { return built_at_; }
-  bool exceeds_skin(const DisplacementBound& u) const noexcept { return u.pair_bound2() > skin_m_ * skin_m_; }
+  std::span<const double> allowances2() const noexcept { return allowance2_; }
+  bool must_rebuild(const DisplacementBound& u) const noexcept {
+    return u.beyond_allowance && u.spread2() > skin_m_ * skin_m_;
+  }
 
   double skin() const noexcept { return skin_m_; }
   std::size_t build_count() const noexcept { return builds_; }
@@ -146,6 +157,7 @@ class NeighborList {
                                 double r_max, Keep& keep);
   void sort_pairs(std::size_t n);
   void index_pairs(std::size_t n);
+  void set_allowances(const bed::Box& box, std::span<const Vec3> position_m, double r_max);
 
   double skin_m_ = 0.0;
   std::size_t builds_ = 0;
@@ -157,6 +169,8 @@ class NeighborList {
   std::vector<std::uint32_t> reverse_head_;
   std::vector<std::uint32_t> reverse_pairs_;
   std::vector<Vec3> built_at_;  // positions at the last build
+  std::vector<double> allowance2_;  // a_i^2 (the rebuild rule above)
+  std::vector<std::uint32_t> window_count_, window_scratch_;  // set_allowances' grid
   // Scratch kept between builds so that their capacity is reused.
   std::vector<std::uint32_t> old_head_;
   std::vector<std::uint32_t> old_j_;
