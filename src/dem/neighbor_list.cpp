@@ -94,21 +94,31 @@ void NeighborList::build(const bed::Box& box, std::span<const Vec3> position_m, 
   }
 
   built_at_.assign(position_m.begin(), position_m.end());
-  set_allowances(box, position_m, r_max);
+  set_allowances(box, position_m, radius_m, r_max);
   ++builds_;
 }
 
-// Written here, not with bed::CellList: what is wanted is a count per 5 x 5 x 5 block of cells,
-// which three passes of running sums over a grid of counts give for every cell at once.
-void NeighborList::set_allowances(const bed::Box& box, std::span<const Vec3> position_m, double r_max) {
+// Written here, not with bed::CellList: the search is for the nearest sphere of a few spheres
+// out to two cells, with a bound for everything beyond, which CellList's pair enumeration does
+// not give.
+void NeighborList::set_allowances(const bed::Box& box, std::span<const Vec3> position_m, std::span<const double> radius_m,
+                                  double r_max) {
   const std::size_t n = position_m.size();
-  const double half_skin2 = 0.25 * skin_m_ * skin_m_;
-  allowance2_.assign(n, half_skin2);
-  if (n < 2) return;
+  allowance2_.assign(n, 0.25 * skin_m_ * skin_m_);
+  // The spheres without a listed partner: every other is more than the skin away (or in a group
+  // it never meets, which only makes the bound below conservative).
+  std::vector<std::uint32_t>& alone = alone_;
+  alone.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (head_[i + 1] == head_[i] && reverse_head_[i + 1] == reverse_head_[i]) alone.push_back(static_cast<std::uint32_t>(i));
+  // Many of them (a falling lattice): their neighbours fall with them and the spread of the
+  // displacements is the test that helps; not worth a search each.
+  if (alone.empty() || alone.size() > n / 16) return;
   const double cell = 2.0 * r_max + skin_m_;
-  constexpr int kReach = 2;  // the block: the cell and 2 on each side
+  constexpr int kReach = 2;  // the block searched: a sphere's cell and 2 on each side
   std::array<std::size_t, 3> cells{};
   std::array<double, 3> lo{}, edge{};
+  double min_edge = std::numeric_limits<double>::infinity();
   for (int a = 0; a < 3; ++a) {
     double x_lo = bed::coordinate(box.lo, a), x_hi = bed::coordinate(box.hi, a);
     if (!box.periodic[a]) {  // bounded axes: the particles' extent (some may be outside the box)
@@ -122,49 +132,61 @@ void NeighborList::set_allowances(const bed::Box& box, std::span<const Vec3> pos
     }
     const double extent = x_hi - x_lo;
     cells[a] = box.periodic[a] ? static_cast<std::size_t>(extent / cell) : static_cast<std::size_t>(extent / cell) + 1;
-    // A periodic axis of fewer than 2 kReach + 1 cells: the block wraps onto itself.
+    // A periodic axis of fewer than 2 kReach + 1 cells: the block would wrap onto itself.
     if (box.periodic[a] && cells[a] < 2 * kReach + 1) return;
     lo[a] = x_lo;
     edge[a] = box.periodic[a] ? extent / static_cast<double>(cells[a]) : cell;
+    min_edge = std::min(min_edge, edge[a]);
   }
   const std::size_t total = cells[0] * cells[1] * cells[2];
   if (total > 8 * n + 4096) return;  // a sparse cloud: not worth the memory, keep skin/2
+  std::array<std::size_t, 3> at{};
   const auto cell_of = [&](const Vec3& p) {
-    std::size_t index = 0;
-    for (int a = 2; a >= 0; --a) {
+    for (int a = 0; a < 3; ++a) {
       const double f = (bed::coordinate(p, a) - lo[a]) / edge[a];
-      const auto c = static_cast<std::size_t>(std::clamp(f, 0.0, static_cast<double>(cells[a] - 1)));
-      index = index * cells[a] + c;
+      at[a] = static_cast<std::size_t>(std::clamp(f, 0.0, static_cast<double>(cells[a] - 1)));
     }
-    return index;
+    return (at[2] * cells[1] + at[1]) * cells[0] + at[0];
   };
-  window_count_.assign(total, 0);
-  for (const Vec3& p : position_m) ++window_count_[cell_of(p)];
-  // Running sums over the block, one axis at a time (periodic axes wrap, bounded ones end).
-  window_scratch_.resize(total);
-  std::size_t stride = 1;
-  for (int a = 0; a < 3; ++a) {
-    const std::size_t len = cells[a];
-    for (std::size_t base = 0; base < total; ++base) {
-      const std::size_t c = (base / stride) % len;
-      std::uint32_t sum = 0;
-      for (int d = -kReach; d <= kReach; ++d) {
-        const auto k = static_cast<std::ptrdiff_t>(c) + d;
-        if (box.periodic[a]) {
-          const std::size_t w = static_cast<std::size_t>((k + static_cast<std::ptrdiff_t>(len)) % static_cast<std::ptrdiff_t>(len));
-          sum += window_count_[base + (w - c) * stride];
-        } else if (k >= 0 && k < static_cast<std::ptrdiff_t>(len)) {
-          sum += window_count_[base + static_cast<std::size_t>(k) * stride - c * stride];
-        }
-      }
-      window_scratch_[base] = sum;
-    }
-    window_count_.swap(window_scratch_);
-    stride *= len;
+  // The spheres of each cell (counting sort).
+  cell_start_.assign(total + 1, 0);
+  cell_members_.resize(n);
+  for (const Vec3& p : position_m) ++cell_start_[cell_of(p) + 1];
+  for (std::size_t c = 0; c < total; ++c) cell_start_[c + 1] += cell_start_[c];
+  {
+    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) cell_members_[fill[cell_of(position_m[i])]++] = static_cast<std::uint32_t>(i);
   }
-  const double alone2 = (r_max + skin_m_) * (r_max + skin_m_);
-  for (std::size_t i = 0; i < n; ++i)
-    if (window_count_[cell_of(position_m[i])] == 1) allowance2_[i] = alone2;
+  for (const std::uint32_t i : alone) {
+    cell_of(position_m[i]);
+    const std::array<std::size_t, 3> home = at;
+    // Everything outside the block is at least kReach cells away along some axis.
+    double gap = kReach * min_edge - radius_m[i] - r_max;
+    for (int dz = -kReach; dz <= kReach; ++dz)
+      for (int dy = -kReach; dy <= kReach; ++dy)
+        for (int dx = -kReach; dx <= kReach; ++dx) {
+          const int d[3] = {dx, dy, dz};
+          std::size_t c[3];
+          bool inside = true;
+          for (int a = 0; a < 3 && inside; ++a) {
+            const auto k = static_cast<std::ptrdiff_t>(home[a]) + d[a];
+            const auto len = static_cast<std::ptrdiff_t>(cells[a]);
+            if (box.periodic[a]) c[a] = static_cast<std::size_t>((k + len) % len);
+            else if (k >= 0 && k < len) c[a] = static_cast<std::size_t>(k);
+            else inside = false;
+          }
+          if (!inside) continue;
+          const std::size_t cc = (c[2] * cells[1] + c[1]) * cells[0] + c[0];
+          for (std::uint32_t m = cell_start_[cc]; m < cell_start_[cc + 1]; ++m) {
+            const std::uint32_t j = cell_members_[m];
+            if (j == i) continue;
+            gap = std::min(gap, norm(image_(position_m[j] - position_m[i])) - radius_m[i] - radius_m[j]);
+          }
+        }
+    // gap_ij >= max(skin, gap_i, gap_j) >= a_i + a_j for every left-out pair (neighbor_list.hpp).
+    const double a = 0.5 * std::max(skin_m_, gap);
+    allowance2_[i] = a * a;
+  }
 }
 
 // head_ from the (i, j)-sorted pair_i_, and the reverse index: for each p the pairs (i < p, p),

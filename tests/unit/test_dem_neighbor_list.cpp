@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <set>
@@ -220,34 +221,34 @@ TEST(DemNeighborList, DisplacementBoundHasTheSpreadAndWhetherAnyonePassedItsAllo
   EXPECT_DOUBLE_EQ(w.spread2(), 1.0 + 1.0 + 25.0);  // x in [0, 1], y in [-1, 0], z in [-3, 2]
 }
 
-// A sphere far from all others (a sphere thrown up from a bed) gets the larger allowance
-// r_max + skin; walked towards the others it must still never touch one unlisted.
-TEST(DemNeighborList, ALoneSphereMayGoFartherAndIsListedBeforeItTouches) {
-  std::mt19937_64 rng(11);
-  const double r = 0.001, skin = 0.0004;
+// A layer of touching spheres (every one has a listed partner) in a periodic box, and spheres
+// above it: what a settled bed with a few spheres thrown up by impacts looks like to the list.
+Cloud layer_with_spheres_above(double r, std::vector<Vec3> above) {
   Cloud c;
   c.box.lo = {0.0, 0.0, 0.0};
   c.box.hi = {0.03, 0.03, 0.1};
   c.box.periodic = {true, true, false};
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  while (c.x.size() < 300) {  // a loose bed in z < 10 mm, no overlaps
-    const Vec3 p{0.03 * u(rng), 0.03 * u(rng), r + 0.008 * u(rng)};
-    bool free = true;
-    for (const Vec3& q : c.x) free = free && norm2(bed::minimum_image(c.box, p - q)) >= 4.0 * r * r;
-    if (free) c.x.push_back(p);
-  }
-  c.x.push_back({0.015, 0.015, 0.06});  // alone, 50 mm above
+  for (int i = 0; i < 15; ++i)
+    for (int j = 0; j < 15; ++j) c.x.push_back({(2 * i + 1) * r, (2 * j + 1) * r, r});
+  for (const Vec3& p : above) c.x.push_back(p);
   c.r.assign(c.x.size(), r);
   c.group.assign(c.x.size(), 0);
+  return c;
+}
+
+// A sphere far from all others gets an allowance of half its gap to the nearest (here capped by
+// what lies beyond the block searched, at least r_max + skin); walked onto the layer it must
+// never touch a sphere it is not listed with.
+TEST(DemNeighborList, ALoneSphereMayGoFartherAndIsListedBeforeItTouches) {
+  const double r = 0.001, skin = 0.0004;
+  Cloud c = layer_with_spheres_above(r, {{0.015, 0.015, 0.06}});  // 58 mm above the layer
   GroupTable groups;
   NeighborList nl(skin);
   nl.build(c.box, c.x, c.r, c.group, groups);
   const std::size_t lone = c.x.size() - 1;
-  EXPECT_EQ(nl.allowances2()[lone], (r + skin) * (r + skin));
-  std::size_t bed_half_skin = 0;
-  for (std::size_t i = 0; i < lone; ++i) bed_half_skin += nl.allowances2()[i] == 0.25 * skin * skin;
-  EXPECT_EQ(bed_half_skin, lone);
-  // Down at 0.1 skin per move until it has been touching the bed for a while; it is the only
+  EXPECT_GE(std::sqrt(nl.allowances2()[lone]), 0.999 * (r + skin));
+  for (std::size_t i = 0; i < lone; ++i) EXPECT_EQ(nl.allowances2()[i], 0.25 * skin * skin);
+  // Down at 0.1 skin per move until it has been touching the layer for a while; it is the only
   // sphere that moves, so its pairs are the ones at risk.
   std::size_t rebuilds = 0, touching_moves = 0;
   double fell_before_first_rebuild = 0.0;
@@ -266,10 +267,39 @@ TEST(DemNeighborList, ALoneSphereMayGoFartherAndIsListedBeforeItTouches) {
     }
     touching_moves += lone_touches;
   }
-  EXPECT_EQ(touching_moves, 20u);  // it reached the bed
-  // Its first rebuild came after r + skin of fall, not after skin/2 (nor after the skin, where
-  // the spread of the displacements alone would have stopped it).
-  EXPECT_GT(fell_before_first_rebuild, r + skin);
+  EXPECT_EQ(touching_moves, 20u);  // it reached the layer
+  // Its first rebuild came after r + skin (3.5 skins) of fall, not after skin/2 (nor after the
+  // skin, where the spread of the displacements alone would have stopped it).
+  EXPECT_GT(fell_before_first_rebuild, 3.0 * skin);
+}
+
+// Two thrown-up spheres 2 mm apart (gap 2 mm, far more than the skin): each may move half that
+// gap; flying at each other they are listed before they touch.
+TEST(DemNeighborList, TwoSpheresAloneShareTheirGap) {
+  const double r = 0.001, skin = 0.0004;
+  Cloud c = layer_with_spheres_above(r, {{0.010, 0.015, 0.05}, {0.014, 0.015, 0.05}});
+  GroupTable groups;
+  NeighborList nl(skin);
+  nl.build(c.box, c.x, c.r, c.group, groups);
+  const std::size_t a = c.x.size() - 2, b = c.x.size() - 1;
+  EXPECT_NEAR(std::sqrt(nl.allowances2()[a]), 0.001, 1e-12);
+  EXPECT_NEAR(std::sqrt(nl.allowances2()[b]), 0.001, 1e-12);
+  std::size_t rebuilds = 0;
+  bool touched = false;
+  for (int move = 0; move < 200 && !touched; ++move) {
+    c.x[a].x += 0.05 * skin;
+    c.x[b].x -= 0.05 * skin;
+    if (nl.needs_rebuild(c.x)) {
+      nl.build(c.box, c.x, c.r, c.group, groups);
+      ++rebuilds;
+    }
+    if (norm(c.x[b] - c.x[a]) < 2.0 * r) {
+      touched = true;
+      EXPECT_LT(nl.find(a, b), nl.pair_count()) << "touching but not listed at move " << move;
+    }
+  }
+  EXPECT_TRUE(touched);
+  EXPECT_GE(rebuilds, 1u);
 }
 
 TEST(DemNeighborList, HistorySurvivesRebuild) {

@@ -32,9 +32,9 @@
 // at 0.08, 15,000 spheres, and 0.17 stalls a w = 0.5 bed's FIRE stage at 2.3e-3). The fraction
 // is of the smallest pair's contact time, so a wide distribution, where few contacts are
 // between two of its smallest spheres, can settle with a larger one: studies/beds/settled-w0.5.toml
-// sets 0.14 for its settle (29 % fewer steps, the same beds within their seed-to-seed scatter:
-// docs/beds.md). The stiff stage's step count does not shrink with a longer step (its last
-// spheres creep on a physical time scale).
+// sets 0.14 for its settle (29 % fewer steps, the same beds within their seed-to-seed scatter)
+// and 0.12 for its FIRE stage (21 % fewer steps from the same settled bed, the same bed to 2e-7
+// in phi; docs/beds.md).
 // Skin: skin_over_D x D.
 //
 // Static (equilibrium.hpp), the stages' defaults:

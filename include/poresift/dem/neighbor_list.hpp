@@ -14,10 +14,12 @@
 // that every pair left out of the list had d_ij - r_i - r_j >= a_i + a_j at the build. While
 // every |u_i| <= a_i no left-out pair can be touching (its distance shrank by at most
 // |u_i| + |u_j|). a_i = skin/2 for every particle is the half-skin rule of HOOMD-blue and
-// LAMMPS's `neigh_modify check yes`. A particle alone in the 5 x 5 x 5 block of cells of edge
-// C >= 2 r_max + skin around its own is at least 2C from every other, a gap of at least
-// 2 r_max + 2 skin, and gets a_i = r_max + skin: a sphere thrown up from a bed in ballistic
-// flight (the last impacts of a settling bed throw some up to 60 D high) then no longer rebuilds
+// LAMMPS's `neigh_modify check yes`. A particle without a listed partner may have more: with
+// g_i its gap to the nearest other sphere (at least the skin), a_i = max(skin, g_i) / 2 is safe
+// for every pair, since gap_ij >= max(skin, g_i, g_j) >= a_i + a_j. dem::NeighborList finds g_i
+// (bounded below by what lies beyond two cells of edge 2 r_max + skin) when such particles are
+// few (at most 1/16 of them), so that a sphere thrown up from a bed in ballistic
+// flight (the last impacts of a settling bed throw some up to 60 D high) no longer rebuilds
 // the list every few steps on its own. Independently, a left-out pair cannot be touching while
 // |u_i - u_j| <= skin for all pairs, and the diagonal of the box holding every u_i bounds that:
 // a column falling as one body, or a bed sinking as it compacts, is safe by this bound long
@@ -157,7 +159,7 @@ class NeighborList {
                                 double r_max, Keep& keep);
   void sort_pairs(std::size_t n);
   void index_pairs(std::size_t n);
-  void set_allowances(const bed::Box& box, std::span<const Vec3> position_m, double r_max);
+  void set_allowances(const bed::Box& box, std::span<const Vec3> position_m, std::span<const double> radius_m, double r_max);
 
   double skin_m_ = 0.0;
   std::size_t builds_ = 0;
@@ -170,7 +172,7 @@ class NeighborList {
   std::vector<std::uint32_t> reverse_pairs_;
   std::vector<Vec3> built_at_;  // positions at the last build
   std::vector<double> allowance2_;  // a_i^2 (the rebuild rule above)
-  std::vector<std::uint32_t> window_count_, window_scratch_;  // set_allowances' grid
+  std::vector<std::uint32_t> alone_, cell_start_, cell_members_;  // set_allowances: its spheres, a grid
   // Scratch kept between builds so that their capacity is reused.
   std::vector<std::uint32_t> old_head_;
   std::vector<std::uint32_t> old_j_;
