@@ -64,7 +64,6 @@ std::vector<SettlingStage> SettlingOptions::default_settling_stages() {
   // 11.485 vs 11.488; 287 s instead of 433 s on 2 threads; docs/beds.md).
   SettlingStage soft;
   soft.normal_stiffness_n_m = 1e4;
-  soft.time_step_fraction = 0.1;
   soft.relaxation = Relaxation::damped;
   soft.criteria.kinetic_energy_ratio = 1e-4;
   soft.criteria.unbalanced_force_ratio = 1e-2;
@@ -75,7 +74,6 @@ std::vector<SettlingStage> SettlingOptions::default_settling_stages() {
   soft.criteria.max_time_s = 10.0;
   SettlingStage stiff = soft;
   stiff.normal_stiffness_n_m = 2e5;
-  stiff.time_step_fraction = 0.1;
   stiff.relaxation = Relaxation::fire;
   stiff.criteria.kinetic_energy_ratio = 1e-6;
   stiff.criteria.unbalanced_force_ratio = 1e-4;

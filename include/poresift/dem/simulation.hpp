@@ -58,8 +58,8 @@
 // Cost model (why the loops look as they do): in a settling or percolating system most listed
 // pairs and most (particle, wall) slots are not touching at any step. Those cost one distance
 // test and no writes: a pair's history and outputs are cleared only on the step it separates,
-// and nothing else reads an unflagged pair. The rebuild rule's displacement pass is folded into the
-// drift.
+// and nothing else reads an unflagged pair. The rebuild rule's displacement pass is folded into
+// the drift.
 //
 // Blow-up detection: after each step every moving particle's position and velocity must be
 // finite; every blowup_window_steps steps the kinetic energy must not exceed
