@@ -151,11 +151,16 @@ void NeighborList::set_allowances(const bed::Box& box, std::span<const Vec3> pos
   // The spheres of each cell (counting sort).
   cell_start_.assign(total + 1, 0);
   cell_members_.resize(n);
-  for (const Vec3& p : position_m) ++cell_start_[cell_of(p) + 1];
+  std::vector<std::uint32_t>& cell_index = sphere_cell_;  // each sphere's, computed once
+  cell_index.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell_index[i] = static_cast<std::uint32_t>(cell_of(position_m[i]));
+    ++cell_start_[cell_index[i] + 1];
+  }
   for (std::size_t c = 0; c < total; ++c) cell_start_[c + 1] += cell_start_[c];
   {
     std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_members_[fill[cell_of(position_m[i])]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i) cell_members_[fill[cell_index[i]]++] = static_cast<std::uint32_t>(i);
   }
   for (const std::uint32_t i : alone) {
     cell_of(position_m[i]);

@@ -164,13 +164,25 @@ TEST(DemNeighborList, RebuildRuleTriggersExactlyWhenNeededUnderACommonDrift) {
   walk_and_check(0.02, {0.2, 0.1, -1.0}, 3);
 }
 
-TEST(DemNeighborList, TranslationAloneNeverNeedsARebuild) {
-  std::mt19937_64 rng(3);
-  Cloud c = random_cloud(rng, 300, {true, true, false});
+// A random cloud of 300 spheres, periodic in x and y, with its list built.
+struct ListedCloud {
+  Cloud c;
   GroupTable groups;
+  NeighborList nl;
+};
+
+ListedCloud listed_cloud(std::uint64_t seed, double skin) {
+  std::mt19937_64 rng(seed);
+  ListedCloud l{random_cloud(rng, 300, {true, true, false}), GroupTable{}, NeighborList(skin)};
+  l.nl.build(l.c.box, l.c.x, l.c.r, l.c.group, l.groups);
+  return l;
+}
+
+TEST(DemNeighborList, TranslationAloneNeverNeedsARebuild) {
   const double skin = 0.0004;
-  NeighborList nl(skin);
-  nl.build(c.box, c.x, c.r, c.group, groups);
+  ListedCloud l = listed_cloud(3, skin);
+  Cloud& c = l.c;
+  const NeighborList& nl = l.nl;
   for (Vec3& x : c.x) x += Vec3{3.0 * skin, -2.0 * skin, -5.0 * skin};
   wrap(c);
   EXPECT_FALSE(nl.needs_rebuild(c.x));
@@ -183,12 +195,10 @@ TEST(DemNeighborList, TranslationAloneNeverNeedsARebuild) {
 TEST(DemNeighborList, ParticlesThatDoNotMoveCountInTheSpread) {
   // Movers falling together past a bed at rest close in on it: only the movers' displacements
   // are common to them, not to the bed.
-  std::mt19937_64 rng(5);
-  Cloud c = random_cloud(rng, 300, {true, true, false});
-  GroupTable groups;
   const double skin = 0.0004;
-  NeighborList nl(skin);
-  nl.build(c.box, c.x, c.r, c.group, groups);
+  ListedCloud l = listed_cloud(5, skin);
+  Cloud& c = l.c;
+  const NeighborList& nl = l.nl;
   std::vector<std::uint32_t> movers;
   for (std::uint32_t i = 0; i < c.x.size(); i += 2) movers.push_back(i);
   for (const std::uint32_t i : movers) c.x[i] += Vec3{0.0, 0.0, -1.2 * skin};

@@ -172,7 +172,9 @@ class NeighborList {
   std::vector<std::uint32_t> reverse_pairs_;
   std::vector<Vec3> built_at_;  // positions at the last build
   std::vector<double> allowance2_;  // a_i^2 (the rebuild rule above)
-  std::vector<std::uint32_t> alone_, cell_start_, cell_members_;  // set_allowances: its spheres, a grid
+  // set_allowances' scratch: the spheres without partners, and a grid (cell of each sphere,
+  // the spheres of each cell).
+  std::vector<std::uint32_t> alone_, sphere_cell_, cell_start_, cell_members_;
   // Scratch kept between builds so that their capacity is reused.
   std::vector<std::uint32_t> old_head_;
   std::vector<std::uint32_t> old_j_;
