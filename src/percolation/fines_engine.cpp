@@ -68,6 +68,7 @@ bool same_state(const Dynamics& a, const Dynamics& b) noexcept {
 }
 
 constexpr std::uint32_t kContact = 0, kFree = 1;
+constexpr std::uint32_t kNotInSet = 0xffffffffu;
 
 // Everything about one fine. Trivially copyable: save_state writes it as bytes. What a step of a
 // fine in contact reads comes first and together (constants, then the state; a cache line each),
@@ -261,11 +262,218 @@ PORESIFT_BODY void law_body(Batch& batch, std::size_t count, const contact::Hert
   }
 }
 
+// The fines in contact that move on their own (in contact with bed spheres only, not slow, no
+// lookup due), structure of arrays, ordered by their number of touching spheres, most first: the
+// k-th slots of the fines at positions [0, above[k]) are live, so a step of the set is a dense,
+// vectorised pass per slot (no gathering into a batch, no per-fine bookkeeping): the drift, the
+// contact law of every live slot with the forces summed in slot order (increasing bed-sphere index,
+// the DEM's order), the second half kick. What is rare (a lookup due, a sphere let go, a fine
+// slowing down towards rest) takes the fine out to its record and the general path.
+struct ContactSet {
+  enum : std::size_t {
+    X, Y, Z, VX, VY, VZ, WX, WY, WZ, FX, FY, FZ, TX, TY, TZ,  // its Dynamics
+    CF, CT, MGX, MGY, MGZ, RF, MS,                          // constants (MS: the pair's effective mass)
+    CX, CY, CZ, CLR,                                        // clearance and where it was measured
+    STILLN,                                                 // Record::still_steps
+    STILL, LOOK, SEP, V2,                                   // this step: position unchanged, lookup due,
+    kN                                                      //   spheres let go, |v|^2 after the kick
+  };
+  // Per slot: the bed sphere's centre and radius (the index's values), r*, the history.
+  enum : std::size_t { PX, PY, PZ, RI, RS, HX, HY, HZ, kSN };
+  static constexpr std::size_t kLanes = 8;  // positions are padded to this (the widest vector)
+  std::size_t cap = 0;
+  std::vector<double> d;              // kN x cap
+  std::vector<double> s;              // kSlots x kSN x cap
+  std::vector<std::uint32_t> sphere;  // kSlots x cap
+  std::vector<std::uint32_t> fine;    // position -> fine
+  std::uint32_t above[kSlots + 1] = {};  // above[k]: how many fines have more than k slots
+  void reset(std::size_t fines) {
+    cap = (fines + kLanes - 1) / kLanes * kLanes;
+    d.assign(kN * cap, 0.0);
+    s.assign(kSlots * kSN * cap, 0.0);
+    sphere.assign(kSlots * cap, 0);
+    fine.assign(cap, 0);
+    std::fill(std::begin(above), std::end(above), 0u);
+  }
+  double* a(std::size_t k) noexcept { return d.data() + k * cap; }
+  double* sa(std::size_t slot, std::size_t k) noexcept { return s.data() + (slot * kSN + k) * cap; }
+  std::size_t size() const noexcept { return above[0]; }
+  std::size_t padded(std::size_t n) const noexcept { return (n + kLanes - 1) / kLanes * kLanes; }
+};
+
+// Whether wrap() would not be wrap_exact for c: a move of more than a box length (or NaN).
+PORESIFT_BODY bool beyond_one_wrap(double c, double lo, double hi, double len) noexcept {
+  return !((c - len < hi) & (c + len >= lo));  // & rather than &&: no branch, so it vectorises
+}
+
+PORESIFT_BODY double image_select(double d, double half, double len) noexcept {
+  return d > half ? d - len : (d < -half ? d + len : d);
+}
+
+// The first half of a step of the set: the first half kick, the drift with the wrap, whether
+// the position changed, and whether the fine has moved past its clearance (LOOK 1: a lookup is
+// due; 2: moved more than a box length, not wrapped): evaluate's arithmetic for a fine in
+// contact, lane by lane.
+PORESIFT_BODY void set_drift_body(ContactSet& cs, double dt, const Periodic& pb) noexcept {
+  const Periodic pr = pb;
+  const std::size_t n = cs.padded(cs.size());
+  double* __restrict x = cs.a(ContactSet::X);
+  double* __restrict y = cs.a(ContactSet::Y);
+  double* __restrict z = cs.a(ContactSet::Z);
+  double* __restrict vx = cs.a(ContactSet::VX);
+  double* __restrict vy = cs.a(ContactSet::VY);
+  double* __restrict vz = cs.a(ContactSet::VZ);
+  double* __restrict wx = cs.a(ContactSet::WX);
+  double* __restrict wy = cs.a(ContactSet::WY);
+  double* __restrict wz = cs.a(ContactSet::WZ);
+  const double* __restrict fx = cs.a(ContactSet::FX);
+  const double* __restrict fy = cs.a(ContactSet::FY);
+  const double* __restrict fz = cs.a(ContactSet::FZ);
+  const double* __restrict tx = cs.a(ContactSet::TX);
+  const double* __restrict ty = cs.a(ContactSet::TY);
+  const double* __restrict tz = cs.a(ContactSet::TZ);
+  const double* __restrict cf = cs.a(ContactSet::CF);
+  const double* __restrict ct = cs.a(ContactSet::CT);
+  const double* __restrict cx = cs.a(ContactSet::CX);
+  const double* __restrict cy = cs.a(ContactSet::CY);
+  const double* __restrict cz = cs.a(ContactSet::CZ);
+  const double* __restrict clr = cs.a(ContactSet::CLR);
+  double* __restrict still = cs.a(ContactSet::STILL);
+  double* __restrict look = cs.a(ContactSet::LOOK);
+#pragma omp simd
+  for (std::size_t p = 0; p < n; ++p) {
+    const double a = cf[p], b = ct[p];
+    const double nvx = vx[p] + fx[p] * a, nvy = vy[p] + fy[p] * a, nvz = vz[p] + fz[p] * a;
+    wx[p] = wx[p] + tx[p] * b;
+    wy[p] = wy[p] + ty[p] * b;
+    wz[p] = wz[p] + tz[p] * b;
+    vx[p] = nvx;
+    vy[p] = nvy;
+    vz[p] = nvz;
+    double nx = x[p] + nvx * dt, ny = y[p] + nvy * dt;
+    const double nz = z[p] + nvz * dt;
+    still[p] = (nx == x[p]) & (ny == y[p]) & (nz == z[p]) ? 1.0 : 0.0;
+    // A move of more than a box length is left unwrapped for wrap_exact on the general path.
+    const bool wild = beyond_one_wrap(nx, pr.lo_x, pr.hi_x, pr.len_x) | beyond_one_wrap(ny, pr.lo_y, pr.hi_y, pr.len_y);
+    nx = wild ? nx : wrap(nx, pr.lo_x, pr.hi_x, pr.len_x);
+    ny = wild ? ny : wrap(ny, pr.lo_y, pr.hi_y, pr.len_y);
+    x[p] = nx;
+    y[p] = ny;
+    z[p] = nz;
+    const double ex = image_select(nx - cx[p], pr.half_x, pr.len_x);
+    const double ey = image_select(ny - cy[p], pr.half_y, pr.len_y);
+    const double ez = nz - cz[p];
+    look[p] = wild ? 2.0 : (ex * ex + ey * ey + ez * ez > clr[p] * clr[p] ? 1.0 : 0.0);
+  }
+}
+
+// The second half of a step of the set: the forces (gravity, then each live slot in order: the
+// contact law as law_body evaluates it, kept only where the sphere still touches), the second
+// half kick, |v|^2 and the count of steps without a change of position. A slot whose sphere no
+// longer touches adds nothing and keeps its history; SEP counts them (the caller lets them go).
+template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
+PORESIFT_BODY void set_forces_body(ContactSet& cs, const contact::HertzMindlinPair& law_in, double dt_s,
+                                   const Periodic& pb) noexcept {
+  const contact::HertzMindlinPair law = law_in;
+  const Periodic pr = pb;
+  const std::size_t n = cs.padded(cs.size());
+  const double* __restrict x = cs.a(ContactSet::X);
+  const double* __restrict y = cs.a(ContactSet::Y);
+  const double* __restrict z = cs.a(ContactSet::Z);
+  double* __restrict vx = cs.a(ContactSet::VX);
+  double* __restrict vy = cs.a(ContactSet::VY);
+  double* __restrict vz = cs.a(ContactSet::VZ);
+  double* __restrict wx = cs.a(ContactSet::WX);
+  double* __restrict wy = cs.a(ContactSet::WY);
+  double* __restrict wz = cs.a(ContactSet::WZ);
+  double* __restrict fx = cs.a(ContactSet::FX);
+  double* __restrict fy = cs.a(ContactSet::FY);
+  double* __restrict fz = cs.a(ContactSet::FZ);
+  double* __restrict tx = cs.a(ContactSet::TX);
+  double* __restrict ty = cs.a(ContactSet::TY);
+  double* __restrict tz = cs.a(ContactSet::TZ);
+  const double* __restrict cf = cs.a(ContactSet::CF);
+  const double* __restrict ct = cs.a(ContactSet::CT);
+  const double* __restrict mgx = cs.a(ContactSet::MGX);
+  const double* __restrict mgy = cs.a(ContactSet::MGY);
+  const double* __restrict mgz = cs.a(ContactSet::MGZ);
+  const double* __restrict rf = cs.a(ContactSet::RF);
+  const double* __restrict ms = cs.a(ContactSet::MS);
+  double* __restrict stilln = cs.a(ContactSet::STILLN);
+  const double* __restrict still = cs.a(ContactSet::STILL);
+  double* __restrict sep = cs.a(ContactSet::SEP);
+  double* __restrict v2 = cs.a(ContactSet::V2);
+#pragma omp simd
+  for (std::size_t p = 0; p < n; ++p) {
+    fx[p] = mgx[p];
+    fy[p] = mgy[p];
+    fz[p] = mgz[p];
+    tx[p] = 0.0;
+    ty[p] = 0.0;
+    tz[p] = 0.0;
+    sep[p] = 0.0;
+  }
+  const contact::SpringDashpotSwitches sw{law.friction, law.rolling_friction, law.coulomb_limit, law.limit_force};
+  for (std::size_t k = 0; k < kSlots && cs.above[k] > 0; ++k) {
+    const std::size_t live = cs.above[k];
+    const std::size_t nk = cs.padded(live);
+    const double* __restrict px = cs.sa(k, ContactSet::PX);
+    const double* __restrict py = cs.sa(k, ContactSet::PY);
+    const double* __restrict pz = cs.sa(k, ContactSet::PZ);
+    const double* __restrict ri = cs.sa(k, ContactSet::RI);
+    const double* __restrict rs = cs.sa(k, ContactSet::RS);
+    double* __restrict hx = cs.sa(k, ContactSet::HX);
+    double* __restrict hy = cs.sa(k, ContactSet::HY);
+    double* __restrict hz = cs.sa(k, ContactSet::HZ);
+#pragma GCC ivdep
+    for (std::size_t p = 0; p < nk; ++p) {
+      const double bx = image_select(x[p] - px[p], pr.half_x, pr.len_x);
+      const double by = image_select(y[p] - py[p], pr.half_y, pr.len_y);
+      const double bz = z[p] - pz[p];
+      const double r_sum = ri[p] + rf[p];
+      const bool touching = bx * bx + by * by + bz * bz < r_sum * r_sum;
+      const bool on = p < live && touching;
+      contact::ContactGeometry g = contact::sphere_sphere_geometry({bx, by, bz}, {0.0 - vx[p], 0.0 - vy[p], 0.0 - vz[p]},
+                                                                   {0.0, 0.0, 0.0}, {wx[p], wy[p], wz[p]}, ri[p], rf[p],
+                                                                   kScheme, dt_s, rs[p], ms[p]);
+      Vec3 xi{hx[p], hy[p], hz[p]};
+      contact::update_tangential_history(xi, g.tangential_velocity_m_s, dt_s, g.velocity_normal, g.normal, kScheme);
+      contact::ContactForces f = contact::spring_dashpot_force<kLimit, kLimitForce, kRolling>(
+          contact::hertz_mindlin_coefficients(law, g), sw, g, xi);
+      hx[p] = on ? xi.x : hx[p];
+      hy[p] = on ? xi.y : hy[p];
+      hz[p] = on ? xi.z : hz[p];
+      fx[p] = on ? fx[p] - f.force_on_i_n.x : fx[p];
+      fy[p] = on ? fy[p] - f.force_on_i_n.y : fy[p];
+      fz[p] = on ? fz[p] - f.force_on_i_n.z : fz[p];
+      tx[p] = on ? tx[p] + f.torque_on_j_n_m.x : tx[p];
+      ty[p] = on ? ty[p] + f.torque_on_j_n_m.y : ty[p];
+      tz[p] = on ? tz[p] + f.torque_on_j_n_m.z : tz[p];
+      sep[p] = p < live && !touching ? sep[p] + 1.0 : sep[p];
+    }
+  }
+#pragma omp simd
+  for (std::size_t p = 0; p < n; ++p) {
+    const double a = cf[p], b = ct[p];
+    const double nvx = vx[p] + fx[p] * a, nvy = vy[p] + fy[p] * a, nvz = vz[p] + fz[p] * a;
+    vx[p] = nvx;
+    vy[p] = nvy;
+    vz[p] = nvz;
+    wx[p] = wx[p] + tx[p] * b;
+    wy[p] = wy[p] + ty[p] * b;
+    wz[p] = wz[p] + tz[p] * b;
+    v2[p] = nvx * nvx + nvy * nvy + nvz * nvz;
+    stilln[p] = still[p] != 0.0 ? stilln[p] + 1.0 : 0.0;
+  }
+}
+
 // The wrappers of one instruction set, and the table of their addresses.
 struct Kernels {
   void (*free_vertical)(double*, std::size_t, std::size_t, std::size_t, double, double) noexcept;
   void (*free_general)(double*, std::size_t, std::size_t, std::size_t, double, double) noexcept;
   void (*law)(Batch&, std::size_t, const contact::HertzMindlinPair&, double) noexcept;
+  void (*set_drift)(ContactSet&, double, const Periodic&) noexcept;
+  void (*set_forces)(ContactSet&, const contact::HertzMindlinPair&, double, const Periodic&) noexcept;
 };
 
 #define PORESIFT_KERNEL_SET(ATTR, SUFFIX)                                                                          \
@@ -278,9 +486,16 @@ struct Kernels {
   ATTR void law_##SUFFIX(Batch& b, std::size_t count, const contact::HertzMindlinPair& law, double dt) noexcept { \
     law_body<kScheme, kLimit, kLimitForce, kRolling>(b, count, law, dt);                                           \
   }                                                                                                                \
-  template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>           \
+  ATTR void set_drift_##SUFFIX(ContactSet& cs, double dt, const Periodic& pr) noexcept { set_drift_body(cs, dt, pr); } \
+  template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>  \
+  ATTR void set_forces_##SUFFIX(ContactSet& cs, const contact::HertzMindlinPair& law, double dt,                   \
+                                const Periodic& pr) noexcept {                                                     \
+    set_forces_body<kScheme, kLimit, kLimitForce, kRolling>(cs, law, dt, pr);                                      \
+  }                                                                                                                \
+  template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>  \
   Kernels kernels_##SUFFIX() noexcept {                                                                            \
-    return {&free_##SUFFIX<true>, &free_##SUFFIX<false>, &law_##SUFFIX<kScheme, kLimit, kLimitForce, kRolling>};   \
+    return {&free_##SUFFIX<true>, &free_##SUFFIX<false>, &law_##SUFFIX<kScheme, kLimit, kLimitForce, kRolling>,    \
+            &set_drift_##SUFFIX, &set_forces_##SUFFIX<kScheme, kLimit, kLimitForce, kRolling>};                    \
   }
 
 PORESIFT_KERNEL_SET(PORESIFT_BASE, base)
@@ -349,12 +564,14 @@ struct FinesEngine::Impl {
   contact::PlaneWall floor_plane;
   Periodic periodic{};
   Kernels kernels{};
+  double set_speed2 = 0.0;  // |v|^2 below which a fine in contact leaves the set (rest, cycles)
   bool vertical = false;  // gravity along z: the free flight's horizontal velocity is constant
 
   // A fine evaluated in a step.
   struct Work {
     std::uint32_t fine = 0;
     bool free = false;        // due free fine (drifted in free_kernel) rather than a fine in contact
+    bool drifted = false;     // from the contact set, drifted there, a lookup due
     std::uint8_t event = 0;   // 1: touching the floor (wall), 2: exit
     bool still = false;       // in contact, and its position did not change
     std::int32_t lookup = -1; // its lookup this step (index into Scratch::lookups), or none
@@ -365,6 +582,9 @@ struct FinesEngine::Impl {
     std::vector<Work> work;
     std::vector<BedIndex::Query> lookups;
     std::vector<std::uint32_t> next_contact;
+    std::vector<std::uint32_t> to_set;   // in contact after evaluate: into the set
+    std::vector<std::uint32_t> to_slow;  // out of the set, in contact: evaluated next step
+    std::vector<std::uint32_t> flagged;
   };
   struct Block {
     Record* rec = nullptr;       // rec[fine - first] for the fines of the block
@@ -375,7 +595,9 @@ struct FinesEngine::Impl {
     std::vector<std::uint32_t> free_fine;  // SoA position -> fine
     std::vector<std::uint32_t> where;      // fine - first -> SoA position (free fines)
     std::vector<std::pair<double, std::uint32_t>> due;  // min-heap of (test step, fine) of the free fines
-    std::vector<std::uint32_t> contact;    // the fines in contact
+    std::vector<std::uint32_t> contact;    // the fines in contact, evaluated one by one
+    ContactSet set;                        // the fines in contact stepped together (ContactSet)
+    std::vector<std::uint32_t> spos;       // fine - first -> position in the set, or kNotInSet
     Record& r(std::uint32_t fine) noexcept { return rec[fine - first]; }
     double* a(std::size_t k) noexcept { return soa.data() + k * count; }
   };
@@ -394,6 +616,15 @@ struct FinesEngine::Impl {
   void merge_clearance(Record& r, const Vec3& x, double gap) const noexcept;
   double free_steps(const Record& r, const Vec3& x, const Vec3& v, const Vec3& a, const BedIndex::Query& q) const noexcept;
   void reenter(Record& r, std::size_t fine) const noexcept;
+  bool stop_if_still(Block& b, std::uint32_t fine, Record& r, EngineCounters& c, std::size_t step_no,
+                     bool freeze) const;
+  void go_free(Block& b, std::uint32_t fine, Record& r, double due, bool was_free) const;
+  void set_fill(Block& b, std::size_t p, std::uint32_t fine) const;
+  void set_store(Block& b, std::size_t p) const;
+  void set_copy(Block& b, std::size_t from, std::size_t to, std::uint32_t n_slots) const;
+  void set_add(Block& b, std::uint32_t fine) const;
+  void set_erase(Block& b, std::size_t p) const;
+  void set_step(Block& b, Scratch& s, EngineCounters& c, std::size_t step_no, bool freeze) const;
   Dynamics state_now(const Record& r) const;
 };
 
@@ -425,6 +656,7 @@ FinesEngine::Impl::Impl(const bed::Bed& bed, const EngineConfig& cfg, double max
   kernels = pick_kernels(config.vectorization, config.scheme, config.coulomb_limit, config.limit_force,
                          contact::rolling_of(pair_law.rolling_friction));
   if (config.block_size == 0) config.block_size = 256;
+  set_speed2 = std::max(kCycleSpeedM_s, config.rest_speed_m_s) * std::max(kCycleSpeedM_s, config.rest_speed_m_s);
   vertical = config.gravity_m_s2.x == 0.0 && config.gravity_m_s2.y == 0.0 && !std::signbit(config.gravity_m_s2.x) &&
              !std::signbit(config.gravity_m_s2.y);
 }
@@ -435,6 +667,8 @@ void FinesEngine::Impl::load(Block& b) const {
   b.where.assign(b.count, 0);
   b.due.clear();
   b.contact.clear();
+  b.set.reset(b.count);
+  b.spos.assign(b.count, kNotInSet);
   b.nf = b.n_frozen = 0;
   for (std::size_t k = 0; k < b.count; ++k) {
     const Record& r = b.rec[k];
@@ -451,8 +685,9 @@ void FinesEngine::Impl::load(Block& b) const {
   }
 }
 
-// The free fines' positions and velocities back into their records.
+// The free fines' positions and velocities back into their records, and the set's fines.
 void FinesEngine::Impl::store(Block& b) const {
+  for (std::size_t p = 0; p < b.set.size(); ++p) set_store(b, p);
   for (std::size_t p = 0; p < b.nf; ++p) {
     Record& r = b.r(b.free_fine[p]);
     r.d.x = {b.a(X)[p], b.a(Y)[p], b.a(Z)[p]};
@@ -632,6 +867,212 @@ void FinesEngine::Impl::reenter(Record& r, std::size_t fine) const noexcept {
   r.due = 0.0;  // looked up at the next step
 }
 
+// What becomes of a fine in contact at the end of its step, once its still steps are counted:
+// at rest for good (EngineConfig::rest_window_steps), frozen in a fixed point or cycle of its
+// whole state (Brent's search, once it has come nearly to rest), or neither (false).
+bool FinesEngine::Impl::stop_if_still(Block& b, std::uint32_t fine, Record& r, EngineCounters& c, std::size_t step_no,
+                                      bool freeze) const {
+  const Dynamics& d = r.d;
+  const double v2 = norm2(d.v);
+  if (config.rest_window_steps > 0 && r.still_steps >= config.rest_window_steps &&
+      d.n_slots + d.floor_touching >= config.rest_min_contacts && v2 < config.rest_speed_m_s * config.rest_speed_m_s) {
+    r.status = static_cast<std::uint32_t>(FineStatus::resting);
+    r.frozen_step = static_cast<std::int64_t>(step_no);
+    ++c.rested;
+    ++b.n_frozen;
+    return true;
+  }
+  if (freeze && v2 < kCycleSpeedM_s * kCycleSpeedM_s) {
+    Dynamics& tortoise = b.tortoise[fine - b.first];
+    if (r.brent_power == 0) {
+      r.brent_power = 1;
+      r.brent_lam = 0;
+      tortoise = d;
+    } else {
+      ++r.brent_lam;
+      if (same_state(d, tortoise)) {
+        r.status = static_cast<std::uint32_t>(FineStatus::frozen);
+        r.cycle = r.brent_lam;
+        r.frozen_step = static_cast<std::int64_t>(step_no);
+        ++c.fixed_points;
+        ++b.n_frozen;
+        return true;
+      }
+      if (r.brent_lam == r.brent_power) {
+        tortoise = d;
+        r.brent_power = r.brent_power >= kMaxCycle ? 1 : 2 * r.brent_power;
+        r.brent_lam = 0;
+      }
+    }
+  } else {
+    r.brent_power = 0;
+  }
+  return false;
+}
+
+// A fine that touches nothing at the end of its step (r.d current, its force m g) flies free
+// until `due`.
+void FinesEngine::Impl::go_free(Block& b, std::uint32_t fine, Record& r, double due, bool was_free) const {
+  Dynamics& d = r.d;
+  r.brent_power = 0;
+  r.still_steps = 0;
+  const Vec3 a{d.f.x * r.cf, d.f.y * r.cf, d.f.z * r.cf};
+  if (vertical) {  // the one kick that makes the horizontal velocity constant (free_kernel)
+    d.v.x = d.v.x + a.x;
+    d.v.y = d.v.y + a.y;
+  }
+  if (was_free) update_free(b, fine, a, due);
+  else add_free(b, fine, a, due);
+}
+
+// The fine's record into position p of the set.
+void FinesEngine::Impl::set_fill(Block& b, std::size_t p, std::uint32_t fine) const {
+  ContactSet& cs = b.set;
+  const Record& r = b.r(fine);
+  const Dynamics& d = r.d;
+  const double m_star = contact::effective_mass(std::numeric_limits<double>::infinity(), r.mass);
+  const double v[ContactSet::STILL] = {d.x.x,   d.x.y,   d.x.z,   d.v.x,   d.v.y,   d.v.z,    d.w.x,   d.w.y,
+                                       d.w.z,   d.f.x,   d.f.y,   d.f.z,   d.t.x,   d.t.y,    d.t.z,   r.cf,
+                                       r.ct,    r.mg.x,  r.mg.y,  r.mg.z,  r.radius, m_star,  r.check.x, r.check.y,
+                                       r.check.z, r.clearance, static_cast<double>(r.still_steps)};
+  for (std::size_t k = 0; k < ContactSet::STILL; ++k) cs.a(k)[p] = v[k];
+  const Vec3* pos = index.positions().data();
+  const double* rad = index.radii().data();
+  for (std::uint32_t q = 0; q < d.n_slots; ++q) {
+    const Slot& sl = d.slots[q];
+    const double sv[ContactSet::kSN] = {pos[sl.sphere].x, pos[sl.sphere].y, pos[sl.sphere].z, rad[sl.sphere],
+                                        sl.r_star,        sl.xi[0],         sl.xi[1],         sl.xi[2]};
+    for (std::size_t k = 0; k < ContactSet::kSN; ++k) cs.sa(q, k)[p] = sv[k];
+    cs.sphere[q * cs.cap + p] = sl.sphere;
+  }
+  cs.fine[p] = fine;
+  b.spos[fine - b.first] = static_cast<std::uint32_t>(p);
+}
+
+// Position p of the set back into its fine's record.
+void FinesEngine::Impl::set_store(Block& b, std::size_t p) const {
+  ContactSet& cs = b.set;
+  Record& r = b.r(cs.fine[p]);
+  Dynamics& d = r.d;
+  auto at = [&](std::size_t k) { return cs.a(k)[p]; };
+  d.x = {at(ContactSet::X), at(ContactSet::Y), at(ContactSet::Z)};
+  d.v = {at(ContactSet::VX), at(ContactSet::VY), at(ContactSet::VZ)};
+  d.w = {at(ContactSet::WX), at(ContactSet::WY), at(ContactSet::WZ)};
+  d.f = {at(ContactSet::FX), at(ContactSet::FY), at(ContactSet::FZ)};
+  d.t = {at(ContactSet::TX), at(ContactSet::TY), at(ContactSet::TZ)};
+  r.check = {at(ContactSet::CX), at(ContactSet::CY), at(ContactSet::CZ)};
+  r.clearance = at(ContactSet::CLR);
+  r.still_steps = static_cast<std::uint32_t>(at(ContactSet::STILLN));
+  std::uint32_t n = 0;
+  while (n < kSlots && cs.above[n] > p) ++n;
+  d.n_slots = n;
+  for (std::uint32_t q = 0; q < n; ++q) {
+    Slot& sl = d.slots[q];
+    sl.sphere = cs.sphere[q * cs.cap + p];
+    sl.pad = 0;
+    sl.r_star = cs.sa(q, ContactSet::RS)[p];
+    sl.xi[0] = cs.sa(q, ContactSet::HX)[p];
+    sl.xi[1] = cs.sa(q, ContactSet::HY)[p];
+    sl.xi[2] = cs.sa(q, ContactSet::HZ)[p];
+  }
+  d.floor_touching = 0;
+  r.mode = kContact;
+}
+
+void FinesEngine::Impl::set_copy(Block& b, std::size_t from, std::size_t to, std::uint32_t n_slots) const {
+  ContactSet& cs = b.set;
+  for (std::size_t k = 0; k < ContactSet::kN; ++k) cs.a(k)[to] = cs.a(k)[from];
+  for (std::uint32_t q = 0; q < n_slots; ++q) {
+    for (std::size_t k = 0; k < ContactSet::kSN; ++k) cs.sa(q, k)[to] = cs.sa(q, k)[from];
+    cs.sphere[q * cs.cap + to] = cs.sphere[q * cs.cap + from];
+  }
+  cs.fine[to] = cs.fine[from];
+  b.spos[cs.fine[to] - b.first] = static_cast<std::uint32_t>(to);
+}
+
+// Into the set, at the end of the group of its number of slots: the first fine of each smaller
+// group moves to that group's end to make room.
+void FinesEngine::Impl::set_add(Block& b, std::uint32_t fine) const {
+  ContactSet& cs = b.set;
+  const std::uint32_t n = b.r(fine).d.n_slots;
+  std::size_t hole = cs.above[0];
+  for (std::uint32_t g = 1; g < n; ++g) {
+    const std::size_t first = cs.above[g];
+    if (first != hole) set_copy(b, first, hole, g);
+    hole = first;
+  }
+  set_fill(b, hole, fine);
+  for (std::uint32_t k = 0; k < n; ++k) ++cs.above[k];
+}
+
+// Out of the set (its record is not touched): the last fine of its group fills its place, the
+// last of each smaller group the place so freed.
+void FinesEngine::Impl::set_erase(Block& b, std::size_t p) const {
+  ContactSet& cs = b.set;
+  std::uint32_t n = 0;
+  while (n < kSlots && cs.above[n] > p) ++n;
+  b.spos[cs.fine[p] - b.first] = kNotInSet;
+  std::size_t hole = p;
+  for (std::uint32_t g = n; g >= 1; --g) {
+    const std::size_t last = cs.above[g - 1] - 1;
+    if (last != hole) set_copy(b, last, hole, g);
+    hole = last;
+  }
+  for (std::uint32_t k = 0; k < n; ++k) --cs.above[k];
+}
+
+// The end of a step of the set (set_forces has run): the spheres let go (no force, no history:
+// the DEM's rule; the clearance learns their gap), and the fines that leave the set: free flight,
+// or (slow) the rest and cycle checks and the general path from the next step on.
+void FinesEngine::Impl::set_step(Block& b, Scratch& s, EngineCounters& c, std::size_t step_no, bool freeze) const {
+  ContactSet& cs = b.set;
+  const std::size_t n = cs.size();
+  std::uint64_t live = 0;
+  for (std::size_t k = 0; k < kSlots; ++k) live += cs.above[k];
+  const double* sep = cs.a(ContactSet::SEP);
+  const double* v2 = cs.a(ContactSet::V2);
+  s.flagged.clear();
+  for (std::size_t p = 0; p < n; ++p) {
+    live -= static_cast<std::uint64_t>(sep[p]);
+    if (sep[p] != 0.0 || v2[p] < set_speed2) s.flagged.push_back(cs.fine[p]);
+  }
+  c.pair_evaluations += live;
+  if (s.flagged.empty()) return;
+  const Vec3* pos = index.positions().data();
+  const double* rad = index.radii().data();
+  const double step_d = static_cast<double>(step_no);
+  for (const std::uint32_t fine : s.flagged) {
+    const std::size_t p = b.spos[fine - b.first];
+    const bool let_go = cs.a(ContactSet::SEP)[p] != 0.0;
+    set_store(b, p);
+    set_erase(b, p);
+    Record& r = b.r(fine);
+    Dynamics& d = r.d;
+    if (let_go) {
+      std::uint32_t kept = 0;
+      for (std::uint32_t q = 0; q < d.n_slots; ++q) {
+        const Slot sl = d.slots[q];
+        const Vec3 br = periodic.image(d.x - pos[sl.sphere]);
+        const double r_sum = rad[sl.sphere] + r.radius;
+        const double n2 = norm2(br);
+        if (!(n2 < r_sum * r_sum)) {
+          merge_clearance(r, d.x, std::sqrt(n2) - r_sum);
+          continue;
+        }
+        d.slots[kept++] = sl;
+      }
+      d.n_slots = kept;
+      if (kept == 0) {
+        go_free(b, fine, r, step_d + 1.0, false);
+        continue;
+      }
+    }
+    if (stop_if_still(b, fine, r, c, step_no, freeze)) continue;
+    if (norm2(d.v) >= set_speed2) set_add(b, fine);
+    else s.to_slow.push_back(fine);
+  }
+}
+
 // One step of the fines of s.work: those in contact drift here (dem::Simulation::drift's
 // arithmetic, on the record), the due free ones have drifted in free_kernel; then their
 // contacts, the law across the block (vectorised), the forces (dem::Simulation::finish_particles:
@@ -679,7 +1120,7 @@ void FinesEngine::Impl::evaluate(Block& b, Scratch& s, EngineCounters& c, std::s
     }
     Record& r = b.r(w.fine);
     Dynamics& d = r.d;
-    bool look = initial || w.free;  // a due free fine is always looked up
+    bool look = initial || w.free || w.drifted;  // a due free fine is always looked up
     if (!look) {
       // v += (half_dt / m) f, w += (half_dt / I) t, x += dt v, then the wrap.
       const double a = r.cf, bb = r.ct;
@@ -811,55 +1252,20 @@ void FinesEngine::Impl::evaluate(Block& b, Scratch& s, EngineCounters& c, std::s
     }
     const bool touching = d.n_slots > 0 || d.floor_touching;
     if (!touching) {  // free flight from here
-      r.brent_power = 0;
-      r.still_steps = 0;
       const Vec3 a{f.x * r.cf, f.y * r.cf, f.z * r.cf};
-      const double due = step_d + (w.lookup >= 0 ? free_steps(r, d.x, d.v, a, s.lookups[static_cast<std::size_t>(w.lookup)]) : 1.0);
-      if (vertical) {  // the one kick that makes the horizontal velocity constant (free_kernel)
-        d.v.x = d.v.x + a.x;
-        d.v.y = d.v.y + a.y;
-      }
-      if (w.free) update_free(b, w.fine, a, due);
-      else add_free(b, w.fine, a, due);
+      go_free(b, w.fine, r,
+              step_d + (w.lookup >= 0 ? free_steps(r, d.x, d.v, a, s.lookups[static_cast<std::size_t>(w.lookup)]) : 1.0),
+              w.free);
       continue;
     }
     if (w.free) remove_free(b, w.fine);
     r.mode = kContact;
     if (!initial) {
       r.still_steps = !w.free && w.still ? r.still_steps + 1 : 0;
-      const double v2 = norm2(d.v);
-      if (config.rest_window_steps > 0 && r.still_steps >= config.rest_window_steps &&
-          d.n_slots + d.floor_touching >= config.rest_min_contacts && v2 < config.rest_speed_m_s * config.rest_speed_m_s) {
-        r.status = static_cast<std::uint32_t>(FineStatus::resting);
-        r.frozen_step = static_cast<std::int64_t>(step_no);
-        ++c.rested;
-        ++b.n_frozen;
+      if (stop_if_still(b, w.fine, r, c, step_no, freeze)) continue;
+      if (d.n_slots > 0 && !d.floor_touching && norm2(d.v) >= set_speed2) {
+        s.to_set.push_back(w.fine);
         continue;
-      }
-      // Brent's cycle search on the whole state, once the fine has come (nearly) to rest.
-      if (freeze && v2 < kCycleSpeedM_s * kCycleSpeedM_s) {
-        if (r.brent_power == 0) {
-          r.brent_power = 1;
-          r.brent_lam = 0;
-          b.tortoise[w.fine - b.first] = d;
-        } else {
-          ++r.brent_lam;
-          if (same_state(d, b.tortoise[w.fine - b.first])) {
-            r.status = static_cast<std::uint32_t>(FineStatus::frozen);
-            r.cycle = r.brent_lam;
-            r.frozen_step = static_cast<std::int64_t>(step_no);
-            ++c.fixed_points;
-            ++b.n_frozen;
-            continue;
-          }
-          if (r.brent_lam == r.brent_power) {
-            b.tortoise[w.fine - b.first] = d;
-            r.brent_power = r.brent_power >= kMaxCycle ? 1 : 2 * r.brent_power;
-            r.brent_lam = 0;
-          }
-        }
-      } else {
-        r.brent_power = 0;
       }
     }
     s.next_contact.push_back(w.fine);
@@ -892,7 +1298,7 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
   for (std::size_t k = 0; k < steps; ++k) {
     const std::size_t step_no = step0 + k + 1;
     const double step_d = static_cast<double>(step_no);
-    const std::size_t n_active = b.nf + b.contact.size();
+    const std::size_t n_active = b.nf + b.contact.size() + b.set.size();
     c.fine_steps += n_active + b.n_frozen;
     c.frozen_steps += b.n_frozen;
     c.integrated_steps += n_active;
@@ -905,12 +1311,42 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
     }
     // A whole step of the free fines (the second half kick of those due is left out).
     (vertical ? kernels.free_vertical : kernels.free_general)(b.soa.data(), b.count, 0, b.nf, dt, step_d);
-    // The fines to evaluate: all in contact, and the free ones due for a test (wrapped here if
+    // The fines to evaluate one by one: those in contact outside the set, those of the set due
+    // for a lookup (drifted with the set), and the free ones due for a test (wrapped here if
     // they left the box: free_steps lets a fine cross a periodic face only on its test step).
     const std::size_t nc = b.contact.size();
+    c.contact_steps += nc + b.set.size();
     s.work.resize(nc);
     for (std::size_t q = 0; q < nc; ++q) s.work[q] = Work{b.contact[q]};
-    c.contact_steps += nc;
+    s.to_set.clear();
+    s.to_slow.clear();
+    if (b.set.size() > 0) {
+      kernels.set_drift(b.set, dt, periodic);
+      ContactSet& cs = b.set;
+      s.flagged.clear();
+      for (std::size_t p = 0; p < cs.size(); ++p)
+        if (cs.a(ContactSet::LOOK)[p] != 0.0) s.flagged.push_back(cs.fine[p]);
+      for (const std::uint32_t f : s.flagged) {
+        const std::size_t p = b.spos[f - b.first];
+        Work w;
+        w.fine = f;
+        w.drifted = true;
+        w.still = cs.a(ContactSet::STILL)[p] != 0.0;
+        const bool wild = cs.a(ContactSet::LOOK)[p] == 2.0;
+        set_store(b, p);
+        set_erase(b, p);
+        if (wild) {
+          Record& r = b.r(f);
+          wrap_exact(r.d.x.x, periodic.lo_x, periodic.len_x);
+          wrap_exact(r.d.x.y, periodic.lo_y, periodic.len_y);
+        }
+        s.work.push_back(w);
+      }
+      if (cs.size() > 0) {
+        kernels.set_forces(cs, pair_law, dt, periodic);
+        set_step(b, s, c, step_no, freeze);
+      }
+    }
     while (!b.due.empty() && b.due.front().first <= step_d) {
       const std::uint32_t f = b.due.front().second;
       std::pop_heap(b.due.begin(), b.due.end(), std::greater<>());
@@ -927,6 +1363,8 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
       s.work.push_back(w);
     }
     if (!s.work.empty()) evaluate(b, s, c, step_no, dt, false, freeze);
+    for (const std::uint32_t f : s.to_set) set_add(b, f);
+    b.contact.insert(b.contact.end(), s.to_slow.begin(), s.to_slow.end());
   }
 }
 
