@@ -124,6 +124,15 @@ inline void wrap_exact(double& c, double lo, double len) noexcept {
   if (c >= lo + len) c = lo;
 }
 
+// The distance in doubles between the arrays of a structure of arrays for n entries: n rounded up
+// to whole cache lines, and to an odd number of them. At a power-of-two stride (256 fines: 2 KiB)
+// the arrays' first lines all fall into two sets of the L1 cache and evict each other (measured:
+// 256-fine blocks ran 10-15 % slower than 192-fine ones before this).
+constexpr std::size_t soa_stride(std::size_t n) noexcept {
+  const std::size_t lines = (n + 7) / 8;
+  return 8 * (lines % 2 == 0 ? lines + 1 : lines);
+}
+
 // The free fines of a block, structure of arrays (one entry per free fine, in any order).
 enum Free : std::size_t { X, Y, Z, VX, VY, VZ, AX, AY, AZ, DUE, kFreeArrays };
 
@@ -202,7 +211,7 @@ struct Batch {
   double* a(std::size_t k) noexcept { return data.data() + k * capacity; }
   void reserve(std::size_t n) {
     if (n <= capacity) return;
-    capacity = std::max<std::size_t>(n, 2 * capacity);
+    capacity = soa_stride(std::max<std::size_t>(n, 2 * capacity));
     data.assign(kN * capacity, 0.0);
     owner.assign(capacity, nullptr);
   }
@@ -288,7 +297,7 @@ struct ContactSet {
   std::vector<std::uint32_t> fine;    // position -> fine
   std::uint32_t above[kSlots + 1] = {};  // above[k]: how many fines have more than k slots
   void reset(std::size_t fines) {
-    cap = (fines + kLanes - 1) / kLanes * kLanes;
+    cap = soa_stride(fines);  // a multiple of kLanes
     d.assign(kN * cap, 0.0);
     s.assign(kSlots * kSN * cap, 0.0);
     sphere.assign(kSlots * cap, 0);
@@ -591,7 +600,8 @@ struct FinesEngine::Impl {
     Dynamics* tortoise = nullptr;  // the same for their tortoises
     std::size_t first = 0, count = 0;
     std::size_t nf = 0, n_frozen = 0;
-    std::vector<double> soa;               // kFreeArrays x count: the free fines
+    std::size_t stride = 0;                // between the arrays of soa (soa_stride)
+    std::vector<double> soa;               // kFreeArrays x stride: the free fines
     std::vector<std::uint32_t> free_fine;  // SoA position -> fine
     std::vector<std::uint32_t> where;      // fine - first -> SoA position (free fines)
     std::vector<std::pair<double, std::uint32_t>> due;  // min-heap of (test step, fine) of the free fines
@@ -599,7 +609,7 @@ struct FinesEngine::Impl {
     ContactSet set;                        // the fines in contact stepped together (ContactSet)
     std::vector<std::uint32_t> spos;       // fine - first -> position in the set, or kNotInSet
     Record& r(std::uint32_t fine) noexcept { return rec[fine - first]; }
-    double* a(std::size_t k) noexcept { return soa.data() + k * count; }
+    double* a(std::size_t k) noexcept { return soa.data() + k * stride; }
   };
 
   Impl(const bed::Bed& bed, const EngineConfig& cfg, double max_fine_radius);
@@ -662,7 +672,8 @@ FinesEngine::Impl::Impl(const bed::Bed& bed, const EngineConfig& cfg, double max
 }
 
 void FinesEngine::Impl::load(Block& b) const {
-  b.soa.assign(kFreeArrays * b.count, 0.0);
+  b.stride = soa_stride(b.count);
+  b.soa.assign(kFreeArrays * b.stride, 0.0);
   b.free_fine.assign(b.count, 0);
   b.where.assign(b.count, 0);
   b.due.clear();
@@ -1310,7 +1321,7 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
       break;
     }
     // A whole step of the free fines (the second half kick of those due is left out).
-    (vertical ? kernels.free_vertical : kernels.free_general)(b.soa.data(), b.count, 0, b.nf, dt, step_d);
+    (vertical ? kernels.free_vertical : kernels.free_general)(b.soa.data(), b.stride, 0, b.nf, dt, step_d);
     // The fines to evaluate one by one: those in contact outside the set, those of the set due
     // for a lookup (drifted with the set), and the free ones due for a test (wrapped here if
     // they left the box: free_steps lets a fine cross a periodic face only on its test step).
