@@ -581,6 +581,7 @@ struct FinesEngine::Impl {
     std::uint32_t fine = 0;
     bool free = false;        // due free fine (drifted in free_kernel) rather than a fine in contact
     bool drifted = false;     // from the contact set, drifted there, a lookup due
+    bool looked = false;      // looked up already (lookup and event are set)
     std::uint8_t event = 0;   // 1: touching the floor (wall), 2: exit
     bool still = false;       // in contact, and its position did not change
     std::int32_t lookup = -1; // its lookup this step (index into Scratch::lookups), or none
@@ -629,6 +630,7 @@ struct FinesEngine::Impl {
   bool stop_if_still(Block& b, std::uint32_t fine, Record& r, EngineCounters& c, std::size_t step_no,
                      bool freeze) const;
   void go_free(Block& b, std::uint32_t fine, Record& r, double due, bool was_free) const;
+  bool look_up(Block& b, Scratch& s, EngineCounters& c, Work& w, std::size_t step_no) const;
   void set_fill(Block& b, std::size_t p, std::uint32_t fine) const;
   void set_store(Block& b, std::size_t p) const;
   void set_copy(Block& b, std::size_t from, std::size_t to, std::uint32_t n_slots) const;
@@ -936,6 +938,39 @@ void FinesEngine::Impl::go_free(Block& b, std::uint32_t fine, Record& r, double 
   else add_free(b, fine, a, due);
 }
 
+// The lookup of a fine due for one (a free fine due for a test, or a fine of the set that has
+// moved past its clearance; its record current and drifted), and what can be finished here:
+// touching nothing, its step is gravity alone (evaluate's arithmetic) and it flies on; touching
+// bed spheres only, it joins the set, whose step computes its forces as evaluate would. True
+// then; false when evaluate must go on from this lookup (the floor; w.looked is set).
+bool FinesEngine::Impl::look_up(Block& b, Scratch& s, EngineCounters& c, Work& w, std::size_t step_no) const {
+  Record& r = b.r(w.fine);
+  Dynamics& d = r.d;
+  w.looked = true;
+  w.lookup = static_cast<std::int32_t>(s.lookups.size());
+  s.lookups.push_back(rescan(r, d.x, step_no, w.event, c));
+  if (w.event != 0 || d.floor_touching) return false;
+  if (d.n_slots == 0) {
+    const Vec3 f = r.mg;
+    const Vec3 t{};
+    d.f = f;
+    d.t = t;
+    d.v = {d.v.x + f.x * r.cf, d.v.y + f.y * r.cf, d.v.z + f.z * r.cf};
+    d.w = {d.w.x + t.x * r.ct, d.w.y + t.y * r.ct, d.w.z + t.z * r.ct};
+    const Vec3 a{f.x * r.cf, f.y * r.cf, f.z * r.cf};
+    go_free(b, w.fine, r, static_cast<double>(step_no) + free_steps(r, d.x, d.v, a, s.lookups.back()), w.free);
+    return true;
+  }
+  if (w.free) {  // from free flight into contact: no still steps (evaluate's rule)
+    remove_free(b, w.fine);
+    r.mode = kContact;
+    r.still_steps = 0;
+  }
+  set_add(b, w.fine);
+  b.set.a(ContactSet::STILL)[b.spos[w.fine - b.first]] = !w.free && w.still ? 1.0 : 0.0;
+  return true;
+}
+
 // The fine's record into position p of the set.
 void FinesEngine::Impl::set_fill(Block& b, std::size_t p, std::uint32_t fine) const {
   ContactSet& cs = b.set;
@@ -1096,7 +1131,6 @@ void FinesEngine::Impl::evaluate(Block& b, Scratch& s, EngineCounters& c, std::s
   const double* rad = index.radii().data();
   const std::size_t n_work = s.work.size();
   s.batch.reserve(n_work * kSlots);
-  s.lookups.clear();
   Batch& bt = s.batch;
   double* bdx = bt.a(Batch::DX);
   double* bdy = bt.a(Batch::DY);
@@ -1147,8 +1181,10 @@ void FinesEngine::Impl::evaluate(Block& b, Scratch& s, EngineCounters& c, std::s
     const Vec3 x = d.x;
     w.begin = static_cast<std::uint32_t>(count);
     if (look) {
-      w.lookup = static_cast<std::int32_t>(s.lookups.size());
-      s.lookups.push_back(rescan(r, x, step_no, w.event, c));
+      if (!w.looked) {
+        w.lookup = static_cast<std::int32_t>(s.lookups.size());
+        s.lookups.push_back(rescan(r, x, step_no, w.event, c));
+      }
       if (w.event == 2) {
         w.end = w.begin;
         continue;
@@ -1329,11 +1365,12 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
     c.contact_steps += nc + b.set.size();
     s.work.resize(nc);
     for (std::size_t q = 0; q < nc; ++q) s.work[q] = Work{b.contact[q]};
+    s.lookups.clear();
     s.to_set.clear();
     s.to_slow.clear();
-    if (b.set.size() > 0) {
-      kernels.set_drift(b.set, dt, periodic);
-      ContactSet& cs = b.set;
+    ContactSet& cs = b.set;
+    if (cs.size() > 0) {
+      kernels.set_drift(cs, dt, periodic);
       s.flagged.clear();
       for (std::size_t p = 0; p < cs.size(); ++p)
         if (cs.a(ContactSet::LOOK)[p] != 0.0) s.flagged.push_back(cs.fine[p]);
@@ -1351,11 +1388,7 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
           wrap_exact(r.d.x.x, periodic.lo_x, periodic.len_x);
           wrap_exact(r.d.x.y, periodic.lo_y, periodic.len_y);
         }
-        s.work.push_back(w);
-      }
-      if (cs.size() > 0) {
-        kernels.set_forces(cs, pair_law, dt, periodic);
-        set_step(b, s, c, step_no, freeze);
+        if (!look_up(b, s, c, w, step_no)) s.work.push_back(w);
       }
     }
     while (!b.due.empty() && b.due.front().first <= step_d) {
@@ -1371,7 +1404,11 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
       Work w;
       w.fine = f;
       w.free = true;
-      s.work.push_back(w);
+      if (!look_up(b, s, c, w, step_no)) s.work.push_back(w);
+    }
+    if (cs.size() > 0) {
+      kernels.set_forces(cs, pair_law, dt, periodic);
+      set_step(b, s, c, step_no, freeze);
     }
     if (!s.work.empty()) evaluate(b, s, c, step_no, dt, false, freeze);
     for (const std::uint32_t f : s.to_set) set_add(b, f);
@@ -1493,6 +1530,7 @@ FinesEngine::FinesEngine(const bed::Bed& bed, std::vector<Fine> fines, const Eng
     b.count = std::min(m.config.block_size, m.records.size() - first);
     m.load(b);
     scratch.work.clear();
+    scratch.lookups.clear();
     for (const std::uint32_t f : b.contact) scratch.work.push_back(Impl::Work{f});
     m.evaluate(b, scratch, m.counters, 0, 0.0, true, false);
     m.store(b);
