@@ -276,14 +276,16 @@ PORESIFT_BODY void law_body(Batch& batch, std::size_t count, const contact::Hert
 // k-th slots of the fines at positions [0, above[k]) are live, so a step of the set is a dense,
 // vectorised pass per slot (no gathering into a batch, no per-fine bookkeeping): the drift, the
 // contact law of every live slot with the forces summed in slot order (increasing bed-sphere index,
-// the DEM's order), the second half kick. What is rare (a lookup due, a sphere let go, a fine
-// slowing down towards rest) takes the fine out to its record and the general path.
+// the DEM's order), the second half kick. What needs more (a lookup, a sphere let go, the rest
+// and cycle checks of a slow fine) is done one fine at a time on its record (set_step, look_up);
+// a fine on the floor is on the general path (evaluate).
 struct ContactSet {
   enum : std::size_t {
     X, Y, Z, VX, VY, VZ, WX, WY, WZ, FX, FY, FZ, TX, TY, TZ,  // its Dynamics
     CF, CT, MGX, MGY, MGZ, RF, MS,                          // constants (MS: the pair's effective mass)
     CX, CY, CZ, CLR,                                        // clearance and where it was measured
     STILLN,                                                 // Record::still_steps
+    BRENT,                                                  // 1: Brent's cycle search is on (Record::brent_power)
     STILL, LOOK, SEP, V2,                                   // this step: position unchanged, lookup due,
     kN                                                      //   spheres let go, |v|^2 after the kick
   };
@@ -573,7 +575,7 @@ struct FinesEngine::Impl {
   contact::PlaneWall floor_plane;
   Periodic periodic{};
   Kernels kernels{};
-  double set_speed2 = 0.0;  // |v|^2 below which a fine in contact leaves the set (rest, cycles)
+  double set_speed2 = 0.0;  // |v|^2 below which a fine of the set is checked for rest and cycles
   bool vertical = false;  // gravity along z: the free flight's horizontal velocity is constant
 
   // A fine evaluated in a step.
@@ -593,7 +595,6 @@ struct FinesEngine::Impl {
     std::vector<BedIndex::Query> lookups;
     std::vector<std::uint32_t> next_contact;
     std::vector<std::uint32_t> to_set;   // in contact after evaluate: into the set
-    std::vector<std::uint32_t> to_slow;  // out of the set, in contact: evaluated next step
     std::vector<std::uint32_t> flagged;
   };
   struct Block {
@@ -980,7 +981,8 @@ void FinesEngine::Impl::set_fill(Block& b, std::size_t p, std::uint32_t fine) co
   const double v[ContactSet::STILL] = {d.x.x,   d.x.y,   d.x.z,   d.v.x,   d.v.y,   d.v.z,    d.w.x,   d.w.y,
                                        d.w.z,   d.f.x,   d.f.y,   d.f.z,   d.t.x,   d.t.y,    d.t.z,   r.cf,
                                        r.ct,    r.mg.x,  r.mg.y,  r.mg.z,  r.radius, m_star,  r.check.x, r.check.y,
-                                       r.check.z, r.clearance, static_cast<double>(r.still_steps)};
+                                       r.check.z, r.clearance, static_cast<double>(r.still_steps),
+                                       r.brent_power != 0 ? 1.0 : 0.0};
   for (std::size_t k = 0; k < ContactSet::STILL; ++k) cs.a(k)[p] = v[k];
   const Vec3* pos = index.positions().data();
   const double* rad = index.radii().data();
@@ -1067,9 +1069,10 @@ void FinesEngine::Impl::set_erase(Block& b, std::size_t p) const {
   for (std::uint32_t k = 0; k < n; ++k) --cs.above[k];
 }
 
-// The end of a step of the set (set_forces has run): the spheres let go (no force, no history:
-// the DEM's rule; the clearance learns their gap), and the fines that leave the set: free flight,
-// or (slow) the rest and cycle checks and the general path from the next step on.
+// The end of a step of the set (set_forces has run), for the fines that need more than the
+// arithmetic: the spheres let go (no force, no history: the DEM's rule; the clearance learns their
+// gap), free flight when none is left, and for the slow ones the rest and cycle checks on their
+// state, stored into the record (the record is then current; it leaves the set when it stops).
 void FinesEngine::Impl::set_step(Block& b, Scratch& s, EngineCounters& c, std::size_t step_no, bool freeze) const {
   ContactSet& cs = b.set;
   const std::size_t n = cs.size();
@@ -1078,9 +1081,10 @@ void FinesEngine::Impl::set_step(Block& b, Scratch& s, EngineCounters& c, std::s
   const double* sep = cs.a(ContactSet::SEP);
   const double* v2 = cs.a(ContactSet::V2);
   s.flagged.clear();
+  const double* brent = cs.a(ContactSet::BRENT);
   for (std::size_t p = 0; p < n; ++p) {
     live -= static_cast<std::uint64_t>(sep[p]);
-    if (sep[p] != 0.0 || v2[p] < set_speed2) s.flagged.push_back(cs.fine[p]);
+    if (sep[p] != 0.0 || v2[p] < set_speed2 || brent[p] != 0.0) s.flagged.push_back(cs.fine[p]);
   }
   c.pair_evaluations += live;
   if (s.flagged.empty()) return;
@@ -1091,31 +1095,32 @@ void FinesEngine::Impl::set_step(Block& b, Scratch& s, EngineCounters& c, std::s
     const std::size_t p = b.spos[fine - b.first];
     const bool let_go = cs.a(ContactSet::SEP)[p] != 0.0;
     set_store(b, p);
-    set_erase(b, p);
     Record& r = b.r(fine);
     Dynamics& d = r.d;
-    if (let_go) {
-      std::uint32_t kept = 0;
-      for (std::uint32_t q = 0; q < d.n_slots; ++q) {
-        const Slot sl = d.slots[q];
-        const Vec3 br = periodic.image(d.x - pos[sl.sphere]);
-        const double r_sum = rad[sl.sphere] + r.radius;
-        const double n2 = norm2(br);
-        if (!(n2 < r_sum * r_sum)) {
-          merge_clearance(r, d.x, std::sqrt(n2) - r_sum);
-          continue;
-        }
-        d.slots[kept++] = sl;
-      }
-      d.n_slots = kept;
-      if (kept == 0) {
-        go_free(b, fine, r, step_d + 1.0, false);
+    if (!let_go) {  // slow (or was): the rest and cycle checks on the state just stored
+      if (stop_if_still(b, fine, r, c, step_no, freeze)) set_erase(b, p);
+      else cs.a(ContactSet::BRENT)[p] = r.brent_power != 0 ? 1.0 : 0.0;
+      continue;
+    }
+    set_erase(b, p);
+    std::uint32_t kept = 0;
+    for (std::uint32_t q = 0; q < d.n_slots; ++q) {
+      const Slot sl = d.slots[q];
+      const Vec3 br = periodic.image(d.x - pos[sl.sphere]);
+      const double r_sum = rad[sl.sphere] + r.radius;
+      const double n2 = norm2(br);
+      if (!(n2 < r_sum * r_sum)) {
+        merge_clearance(r, d.x, std::sqrt(n2) - r_sum);
         continue;
       }
+      d.slots[kept++] = sl;
     }
-    if (stop_if_still(b, fine, r, c, step_no, freeze)) continue;
-    if (norm2(d.v) >= set_speed2) set_add(b, fine);
-    else s.to_slow.push_back(fine);
+    d.n_slots = kept;
+    if (kept == 0) {
+      go_free(b, fine, r, step_d + 1.0, false);
+      continue;
+    }
+    if (!stop_if_still(b, fine, r, c, step_no, freeze)) set_add(b, fine);
   }
 }
 
@@ -1310,7 +1315,7 @@ void FinesEngine::Impl::evaluate(Block& b, Scratch& s, EngineCounters& c, std::s
     if (!initial) {
       r.still_steps = !w.free && w.still ? r.still_steps + 1 : 0;
       if (stop_if_still(b, w.fine, r, c, step_no, freeze)) continue;
-      if (d.n_slots > 0 && !d.floor_touching && norm2(d.v) >= set_speed2) {
+      if (d.n_slots > 0 && !d.floor_touching) {
         s.to_set.push_back(w.fine);
         continue;
       }
@@ -1367,7 +1372,6 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
     for (std::size_t q = 0; q < nc; ++q) s.work[q] = Work{b.contact[q]};
     s.lookups.clear();
     s.to_set.clear();
-    s.to_slow.clear();
     ContactSet& cs = b.set;
     if (cs.size() > 0) {
       kernels.set_drift(cs, dt, periodic);
@@ -1412,7 +1416,6 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
     }
     if (!s.work.empty()) evaluate(b, s, c, step_no, dt, false, freeze);
     for (const std::uint32_t f : s.to_set) set_add(b, f);
-    b.contact.insert(b.contact.end(), s.to_slow.begin(), s.to_slow.end());
   }
 }
 

@@ -28,9 +28,11 @@
 //    faces); the fine is tested (looked up) only on that step. Stepping is not skipped, testing is:
 //    the state is bit for bit the DEM's.
 //  * In contact, the spheres it touches are tested every step and the contact law runs for them,
-//    batched across the fines of a block and vectorised (the same inline law functions as
-//    dem::Simulation's contact_batch); untouched candidates are covered by a clearance (the
-//    smallest gap at the last lookup, shrunk by the distance moved since).
+//    vectorised across the fines in contact of a block (the same inline law functions as
+//    dem::Simulation's contact_batch): those touching bed spheres only are kept as a structure of
+//    arrays ordered by their number of contacts, stepped slot by slot in dense passes; the rare
+//    cases (the floor, a fine slowing to rest) one by one. Untouched candidates are covered by a
+//    clearance (the smallest gap at the last lookup, shrunk by the distance moved since).
 //  * Fixed points and cycles: a fine whose whole state (position, velocities, forces, torques,
 //    contact set and tangential histories, bit for bit) returns to an earlier value repeats it for
 //    ever (the step map is deterministic): Brent's cycle search finds these once a trapped fine's
