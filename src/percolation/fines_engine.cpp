@@ -144,6 +144,11 @@ struct Periodic {
     if (d.y > half_y) d.y -= len_y; else if (d.y < -half_y) d.y += len_y;
     return d;
   }
+  // dem::Simulation's wrap of a position into the box on the two periodic axes.
+  void wrap(Vec3& x) const noexcept {
+    wrap_exact(x.x, lo_x, len_x);
+    wrap_exact(x.y, lo_y, len_y);
+  }
 };
 
 // Each kernel is an always-inline body and one wrapper per instruction set, chosen once at run
@@ -309,6 +314,11 @@ struct ContactSet {
   double* a(std::size_t k) noexcept { return d.data() + k * cap; }
   double* sa(std::size_t slot, std::size_t k) noexcept { return s.data() + (slot * kSN + k) * cap; }
   std::size_t size() const noexcept { return above[0]; }
+  std::uint32_t slots_at(std::size_t p) const noexcept {  // the number of slots of the fine at p
+    std::uint32_t n = 0;
+    while (n < kSlots && above[n] > p) ++n;
+    return n;
+  }
   std::size_t padded(std::size_t n) const noexcept { return (n + kLanes - 1) / kLanes * kLanes; }
 };
 
@@ -631,7 +641,8 @@ struct FinesEngine::Impl {
   bool stop_if_still(Block& b, std::uint32_t fine, Record& r, EngineCounters& c, std::size_t step_no,
                      bool freeze) const;
   void go_free(Block& b, std::uint32_t fine, Record& r, double due, bool was_free) const;
-  bool look_up(Block& b, Scratch& s, EngineCounters& c, Work& w, std::size_t step_no) const;
+  bool look_up(Block& b, Scratch& s, EngineCounters& c, Work& w, std::size_t step_no,
+               std::size_t in_set = kNotInSet) const;
   void set_fill(Block& b, std::size_t p, std::uint32_t fine) const;
   void set_store(Block& b, std::size_t p) const;
   void set_copy(Block& b, std::size_t from, std::size_t to, std::uint32_t n_slots) const;
@@ -942,14 +953,22 @@ void FinesEngine::Impl::go_free(Block& b, std::uint32_t fine, Record& r, double 
 // The lookup of a fine due for one (a free fine due for a test, or a fine of the set that has
 // moved past its clearance; its record current and drifted), and what can be finished here:
 // touching nothing, its step is gravity alone (evaluate's arithmetic) and it flies on; touching
-// bed spheres only, it joins the set, whose step computes its forces as evaluate would. True
-// then; false when evaluate must go on from this lookup (the floor; w.looked is set).
-bool FinesEngine::Impl::look_up(Block& b, Scratch& s, EngineCounters& c, Work& w, std::size_t step_no) const {
+// bed spheres only, it joins the set (or stays at its place in_set, its record stored, when its
+// number of contacts is the same), whose step computes its forces as evaluate would. True then;
+// false when evaluate must go on from this lookup (the floor; w.looked is set).
+bool FinesEngine::Impl::look_up(Block& b, Scratch& s, EngineCounters& c, Work& w, std::size_t step_no,
+                                std::size_t in_set) const {
   Record& r = b.r(w.fine);
   Dynamics& d = r.d;
   w.looked = true;
   w.lookup = static_cast<std::int32_t>(s.lookups.size());
   s.lookups.push_back(rescan(r, d.x, step_no, w.event, c));
+  const bool was_in_set = in_set != kNotInSet;
+  if (was_in_set && w.event == 0 && !d.floor_touching && d.n_slots == b.set.slots_at(in_set)) {
+    set_fill(b, in_set, w.fine);  // the new contacts and clearance in place; STILL stays
+    return true;
+  }
+  if (was_in_set) set_erase(b, in_set);
   if (w.event != 0 || d.floor_touching) return false;
   if (d.n_slots == 0) {
     const Vec3 f = r.mg;
@@ -1011,8 +1030,7 @@ void FinesEngine::Impl::set_store(Block& b, std::size_t p) const {
   r.check = {at(ContactSet::CX), at(ContactSet::CY), at(ContactSet::CZ)};
   r.clearance = at(ContactSet::CLR);
   r.still_steps = static_cast<std::uint32_t>(at(ContactSet::STILLN));
-  std::uint32_t n = 0;
-  while (n < kSlots && cs.above[n] > p) ++n;
+  const std::uint32_t n = cs.slots_at(p);
   d.n_slots = n;
   for (std::uint32_t q = 0; q < n; ++q) {
     Slot& sl = d.slots[q];
@@ -1057,8 +1075,7 @@ void FinesEngine::Impl::set_add(Block& b, std::uint32_t fine) const {
 // last of each smaller group the place so freed.
 void FinesEngine::Impl::set_erase(Block& b, std::size_t p) const {
   ContactSet& cs = b.set;
-  std::uint32_t n = 0;
-  while (n < kSlots && cs.above[n] > p) ++n;
+  const std::uint32_t n = cs.slots_at(p);
   b.spos[cs.fine[p] - b.first] = kNotInSet;
   std::size_t hole = p;
   for (std::uint32_t g = n; g >= 1; --g) {
@@ -1178,8 +1195,7 @@ void FinesEngine::Impl::evaluate(Block& b, Scratch& s, EngineCounters& c, std::s
       d.w = {d.w.x + d.t.x * bb, d.w.y + d.t.y * bb, d.w.z + d.t.z * bb};
       Vec3 nx{d.x.x + d.v.x * dt, d.x.y + d.v.y * dt, d.x.z + d.v.z * dt};
       w.still = nx == d.x;
-      wrap_exact(nx.x, periodic.lo_x, periodic.len_x);
-      wrap_exact(nx.y, periodic.lo_y, periodic.len_y);
+      periodic.wrap(nx);
       d.x = nx;
       look = norm2(periodic.image(nx - r.check)) > r.clearance * r.clearance;
     }
@@ -1386,13 +1402,8 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
         w.still = cs.a(ContactSet::STILL)[p] != 0.0;
         const bool wild = cs.a(ContactSet::LOOK)[p] == 2.0;
         set_store(b, p);
-        set_erase(b, p);
-        if (wild) {
-          Record& r = b.r(f);
-          wrap_exact(r.d.x.x, periodic.lo_x, periodic.len_x);
-          wrap_exact(r.d.x.y, periodic.lo_y, periodic.len_y);
-        }
-        if (!look_up(b, s, c, w, step_no)) s.work.push_back(w);
+        if (wild) periodic.wrap(b.r(f).d.x);
+        if (!look_up(b, s, c, w, step_no, p)) s.work.push_back(w);
       }
     }
     while (!b.due.empty() && b.due.front().first <= step_d) {
@@ -1403,8 +1414,7 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
       Record& r = b.r(f);
       r.d.x = {b.a(X)[p], b.a(Y)[p], b.a(Z)[p]};
       r.d.v = {b.a(VX)[p], b.a(VY)[p], b.a(VZ)[p]};
-      wrap_exact(r.d.x.x, periodic.lo_x, periodic.len_x);
-      wrap_exact(r.d.x.y, periodic.lo_y, periodic.len_y);
+      periodic.wrap(r.d.x);
       Work w;
       w.fine = f;
       w.free = true;
