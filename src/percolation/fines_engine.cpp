@@ -79,7 +79,8 @@ struct alignas(64) Record {
   double radius = 0.0, mass = 0.0;
   double clearance = 0.0;     // m, from check (bookkeeping: none of it changes the trajectory)
   Vec3 check;                 // where the clearance was measured
-  Dynamics d;                 // authoritative, but x and v of a free fine live in its block's arrays
+  Dynamics d;                 // authoritative, but during a run x and v of a free fine live in its
+                              // block's arrays, and a fine of the contact set in the set (stored back)
   std::uint32_t mode = kFree;
   std::uint32_t status = 0;
   double due = 1.0;           // free flight: the step of the next test
@@ -1379,9 +1380,11 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
     }
     // A whole step of the free fines (the second half kick of those due is left out).
     (vertical ? kernels.free_vertical : kernels.free_general)(b.soa.data(), b.stride, 0, b.nf, dt, step_d);
-    // The fines to evaluate one by one: those in contact outside the set, those of the set due
-    // for a lookup (drifted with the set), and the free ones due for a test (wrapped here if
-    // they left the box: free_steps lets a fine cross a periodic face only on its test step).
+    // The set's first half; the lookups of the set's fines that passed their clearance (drifted
+    // with the set) and of the free fines due for a test (wrapped here if they left the box:
+    // free_steps lets a fine cross a periodic face only on its test step), most finished in
+    // look_up; the set's second half; the rest one by one (evaluate), with the fines in contact
+    // outside the set.
     const std::size_t nc = b.contact.size();
     c.contact_steps += nc + b.set.size();
     s.work.resize(nc);
