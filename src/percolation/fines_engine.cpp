@@ -335,7 +335,9 @@ PORESIFT_BODY double image_select(double d, double half, double len) noexcept {
 // The first half of a step of the set: the first half kick, the drift with the wrap, whether
 // the position changed, and whether the fine has moved past its clearance (LOOK 1: a lookup is
 // due; 2: moved more than a box length, not wrapped): evaluate's arithmetic for a fine in
-// contact, lane by lane.
+// contact, lane by lane. (Both passes name every array as a __restrict local, as law_body does:
+// GCC vectorises them only when it can see that the arrays do not alias, which restrict on the
+// members of a struct of pointers would not tell it.)
 PORESIFT_BODY void set_drift_body(ContactSet& cs, double dt, const Periodic& pb) noexcept {
   const Periodic pr = pb;
   const std::size_t n = cs.padded(cs.size());
