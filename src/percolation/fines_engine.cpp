@@ -595,8 +595,8 @@ struct FinesEngine::Impl {
   struct Work {
     std::uint32_t fine = 0;
     bool free = false;        // due free fine (drifted in free_kernel) rather than a fine in contact
-    bool drifted = false;     // from the contact set, drifted there, a lookup due
-    bool looked = false;      // looked up already (lookup and event are set)
+    bool looked = false;      // looked up already in look_up (lookup and event are set); from the
+                              // contact set (drifted there) or a due free fine
     std::uint8_t event = 0;   // 1: touching the floor (wall), 2: exit
     bool still = false;       // in contact, and its position did not change
     std::int32_t lookup = -1; // its lookup this step (index into Scratch::lookups), or none
@@ -1144,8 +1144,9 @@ void FinesEngine::Impl::set_step(Block& b, Scratch& s, EngineCounters& c, std::s
   }
 }
 
-// One step of the fines of s.work: those in contact drift here (dem::Simulation::drift's
-// arithmetic, on the record), the due free ones have drifted in free_kernel; then their
+// One step of the fines of s.work: those in contact outside the set drift here
+// (dem::Simulation::drift's arithmetic, on the record); those looked up already (look_up) have
+// drifted in the set or in free_kernel; then their
 // contacts, the law across the block (vectorised), the forces (dem::Simulation::finish_particles:
 // gravity, the pairs in (i, j) order with the bed sphere as i, the floor), the second half kick,
 // and what becomes of each: in contact, free (with its next test step), passed, frozen or at
@@ -1190,7 +1191,7 @@ void FinesEngine::Impl::evaluate(Block& b, Scratch& s, EngineCounters& c, std::s
     }
     Record& r = b.r(w.fine);
     Dynamics& d = r.d;
-    bool look = initial || w.free || w.drifted;  // a due free fine is always looked up
+    bool look = initial || w.looked;
     if (!look) {
       // v += (half_dt / m) f, w += (half_dt / I) t, x += dt v, then the wrap.
       const double a = r.cf, bb = r.ct;
@@ -1403,7 +1404,6 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
         const std::size_t p = b.spos[f - b.first];
         Work w;
         w.fine = f;
-        w.drifted = true;
         w.still = cs.a(ContactSet::STILL)[p] != 0.0;
         const bool wild = cs.a(ContactSet::LOOK)[p] == 2.0;
         set_store(b, p);
