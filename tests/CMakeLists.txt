@@ -93,3 +93,10 @@ if(PORESIFT_BUILD_APPS)
                    ${PROJECT_SOURCE_DIR}/studies/beds)
   set_tests_properties(cli.bed PROPERTIES LABELS cli TIMEOUT 300)
 endif()
+
+# The golden set: every command's JSON and files on small inputs, byte for byte (tests/regression/README.md).
+if(PORESIFT_BUILD_APPS)
+  add_test(NAME regression.golden
+           COMMAND ${PORESIFT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/golden.py $<TARGET_FILE:poresift> check)
+  set_tests_properties(regression.golden PROPERTIES LABELS regression TIMEOUT 900)
+endif()
