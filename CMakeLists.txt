@@ -50,6 +50,7 @@ add_library(poresift_core
   src/percolation/bed_index.cpp
   src/percolation/fines_engine.cpp
   src/percolation/statistics.cpp
+  src/percolation/run.cpp
   src/bed/equilibrium.cpp
   src/bed/fire.cpp
   src/bed/protocol.cpp
@@ -68,7 +69,8 @@ find_package(CGAL REQUIRED)
 # OpenMP for the DEM force loop (src/dem); PUBLIC so that tests can set the thread count.
 find_package(OpenMP REQUIRED)
 target_link_libraries(poresift_core PUBLIC OpenMP::OpenMP_CXX)
-target_link_libraries(poresift_core PRIVATE poresift_warnings CGAL::CGAL)
+find_package(fmt REQUIRED)
+target_link_libraries(poresift_core PRIVATE poresift_warnings CGAL::CGAL fmt::fmt)
 # sqrt without errno: the contact kernels take several square roots per contact, and with errno
 # each carries a test and a call path that also blocks vectorisation. poresift never reads errno.
 target_compile_options(poresift_core PRIVATE -fno-math-errno)
@@ -89,7 +91,7 @@ set_source_files_properties(src/percolation/fines_engine.cpp PROPERTIES COMPILE_
                             "-fno-trapping-math;-fno-rounding-math;-ffp-contract=off")
 
 # ---- readers and writers, on top of the core ----
-find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
 add_library(poresift_io
   src/io/csv.cpp
   src/io/input_error.cpp
@@ -104,12 +106,14 @@ add_library(poresift_io
   src/io/study_cache.cpp
   src/io/paper_plan.cpp
   src/io/bed_config.cpp
+  src/io/percolation_output.cpp
 )
 add_library(poresift::io ALIAS poresift_io)
 set_target_properties(poresift_io PROPERTIES EXPORT_NAME io)
 # toml++ (Debian libtomlplusplus-dev) for DEM scene files (src/io/scene_toml.cpp).
 find_package(tomlplusplus REQUIRED)
-target_link_libraries(poresift_io PUBLIC poresift_core PRIVATE fmt::fmt tomlplusplus::tomlplusplus poresift_warnings)
+target_link_libraries(poresift_io PUBLIC poresift_core PRIVATE fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+                                                             poresift_warnings)
 target_compile_definitions(poresift_io PRIVATE PORESIFT_VERSION_STRING="${PROJECT_VERSION}")
 
 if(PORESIFT_BUILD_APPS)

@@ -29,6 +29,7 @@ poresift_test_tier(unit
   unit/test_bed_config.cpp
   unit/test_percolation.cpp
   unit/test_paper_plan.cpp
+  unit/test_library_runs.cpp
 )
 target_compile_definitions(test_unit PRIVATE PORESIFT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              PORESIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cmath>
@@ -117,9 +118,11 @@ std::string format_duration(double s) {
 }
 
 namespace {
-// Set by the handler only; read between steps. sig_atomic_t is all a handler may touch.
-volatile std::sig_atomic_t g_signal = 0;
-extern "C" void record_signal(int signo) { g_signal = signo; }
+// Set by the handler only; read between steps. A lock-free atomic is what a handler may touch
+// besides sig_atomic_t, and it is what run::StopToken reads.
+std::atomic<int> g_signal = 0;
+static_assert(std::atomic<int>::is_always_lock_free);
+extern "C" void record_signal(int signo) { g_signal.store(signo, std::memory_order_relaxed); }
 struct sigaction g_old_int {}, g_old_term {};
 double monotonic_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -140,7 +143,9 @@ InterruptGuard::~InterruptGuard() {
   sigaction(SIGTERM, &g_old_term, nullptr);
 }
 
-int InterruptGuard::signal() const noexcept { return g_signal; }
+int InterruptGuard::signal() const noexcept { return g_signal.load(std::memory_order_relaxed); }
+
+run::StopToken InterruptGuard::token() const noexcept { return run::StopToken(&g_signal); }
 
 ProgressBar::ProgressBar(bool quiet) : enabled_(!quiet && isatty(STDERR_FILENO)) {}
 
@@ -156,6 +161,21 @@ void ProgressBar::update(double fraction, double rate, const std::string& detail
                            std::string(static_cast<std::size_t>(kWidth - filled), ' '), 100 * fraction, detail,
                            format_duration(rate > 0 ? (1.0 - fraction) / rate : NAN));
   drawn_ = true;
+}
+
+run::ProgressCallback ProgressBar::callback() {
+  if (!enabled_) return {};
+  // The ETA from the rate since the first report of this invocation (the cost per step of a run
+  // changes as it goes, so it is an estimate).
+  return [this, start_s = -1.0, start_fraction = 0.0](const run::Progress& p) mutable {
+    const double now = monotonic_seconds();
+    if (start_s < 0) {
+      start_s = now;
+      start_fraction = p.fraction;
+    }
+    const double elapsed = now - start_s;
+    update(p.fraction, elapsed > 0 ? (p.fraction - start_fraction) / elapsed : 0.0, p.detail);
+  };
 }
 
 void ProgressBar::finish() {

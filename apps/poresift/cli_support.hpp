@@ -10,6 +10,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "poresift/run/control.hpp"
+
 namespace poresift::cli {
 
 inline constexpr int kExitRuntimeError = 1;
@@ -64,6 +66,7 @@ class InterruptGuard {
   InterruptGuard(const InterruptGuard&) = delete;
   InterruptGuard& operator=(const InterruptGuard&) = delete;
   int signal() const noexcept;  // 0 while none arrived
+  run::StopToken token() const noexcept;  // what a library run polls
 };
 
 // A one-line progress bar on stderr, redrawn at most four times a second, only when stderr is a
@@ -74,6 +77,8 @@ class ProgressBar {
   // fraction in [0, 1] of the whole run; rate_fraction_per_s: how fast it advances now (for the ETA).
   void update(double fraction, double rate_fraction_per_s, const std::string& detail);
   void finish();  // ends the line, if one was drawn
+  // A library run's progress drawn on this bar (empty when the bar is off); the bar must outlive it.
+  run::ProgressCallback callback();
   bool enabled() const noexcept { return enabled_; }
 
  private:

@@ -14,6 +14,7 @@
 #include "poresift/percolation/bed_index.hpp"
 #include "poresift/percolation/fines_engine.hpp"
 #include "poresift/percolation/statistics.hpp"
+#include "lattice_bed.hpp"
 
 namespace {
 
@@ -22,26 +23,7 @@ using percolation::FineStatus;
 
 const std::filesystem::path kBedData = std::filesystem::path(PORESIFT_SHARED_DIR) / "bench/liggghts/bed.data";
 
-// A small periodic bed: a jittered square lattice of touching spheres, three layers, D = 5 mm.
-bed::Bed lattice_bed(int nx = 6, int layers = 3) {
-  bed::Bed b;
-  const double d = 5e-3;
-  b.box.lo = {0.0, 0.0, 0.0};
-  b.box.hi = {nx * d, nx * d, 0.2};
-  b.box.periodic = {true, true, false};
-  b.reference_diameter_m = d;
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-0.05, 0.05);
-  std::int64_t id = 1;
-  for (int k = 0; k < layers; ++k)
-    for (int j = 0; j < nx; ++j)
-      for (int i = 0; i < nx; ++i) {
-        const double off = (k % 2) * 0.5 * d;
-        b.add(id++, 1, {(i + 0.5) * d + off + u(rng) * d, (j + 0.5) * d + off + u(rng) * d, 0.5 * d + k * 0.75 * d}, 0.5 * d);
-      }
-  bed::wrap_into_box(b);
-  return b;
-}
+using test_support::lattice_bed;
 
 double top_of(const bed::Bed& b) {
   double top = 0.0;
