@@ -107,6 +107,7 @@ add_library(poresift_io
   src/io/paper_plan.cpp
   src/io/bed_config.cpp
   src/io/percolation_output.cpp
+  src/io/throat_study_output.cpp
 )
 add_library(poresift::io ALIAS poresift_io)
 set_target_properties(poresift_io PROPERTIES EXPORT_NAME io)

@@ -13,6 +13,8 @@
 
 #include <fmt/format.h>
 
+#include "poresift/bed/bed.hpp"
+
 namespace poresift::cli {
 namespace {
 
@@ -90,6 +92,12 @@ CLI::Validator nonnegative_finite() {
         return {};
       },
       ">= 0");
+}
+
+std::array<bool, 3> periodic_option(const std::string& text) {
+  const auto axes = bed::parse_periodic_axes(text);
+  if (!axes) throw UsageError(fmt::format("--periodic: '{}' is not a set of axes; allowed: a combination of x, y, z, or none", text));
+  return *axes;
 }
 
 std::filesystem::path prepare_output_directory(const std::string& out) {

@@ -35,6 +35,9 @@ CLI::Validator finite_in(double lo, double hi, bool lo_open, bool hi_open);
 CLI::Validator positive_finite();
 CLI::Validator nonnegative_finite();
 
+// --periodic: the axes named ("xy", "xyz", "none"); a UsageError saying what is allowed otherwise.
+std::array<bool, 3> periodic_option(const std::string& text);
+
 // Creates the output directory `out` (given by --out) if missing. A path that exists and is not a
 // directory is a UsageError; failing to create it is a runtime error.
 std::filesystem::path prepare_output_directory(const std::string& out);

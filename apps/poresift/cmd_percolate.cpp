@@ -64,24 +64,12 @@ struct PercolateOptions {
   CLI::Option* fines_opt = nullptr;
 };
 
-std::array<bool, 3> parse_periodic(const std::string& text) {
-  if (text == "none") return {false, false, false};
-  std::array<bool, 3> p{false, false, false};
-  if (text.empty()) throw UsageError("--periodic: empty; allowed: a combination of x, y, z, or none");
-  for (char c : text) {
-    if (c < 'x' || c > 'z' || p[c - 'x'])
-      throw UsageError(fmt::format("--periodic: '{}' is not a set of axes; allowed: a combination of x, y, z, or none", text));
-    p[c - 'x'] = true;
-  }
-  return p;
-}
-
 bed::Bed read_bed_file(const std::string& path, const PercolateOptions& o, const char* what) {
   if (!std::filesystem::exists(path)) throw UsageError(fmt::format("{}: no such file '{}'", what, path));
   const auto format = io::parse_bed_format(o.format);
   if (!format) throw UsageError(fmt::format("--format: '{}' is not a format; allowed: auto, csv, dump, data", o.format));
   io::ReadOptions read;
-  read.data_periodic = parse_periodic(o.periodic);
+  read.data_periodic = periodic_option(o.periodic);
   try {
     return io::read_bed(path, *format, read);
   } catch (const io::InputError& e) {

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -13,9 +15,8 @@
 #include "plotting.hpp"
 #include "poresift/geometry/thresholds.hpp"
 #include "poresift/io/bed_file.hpp"
-#include "poresift/io/csv.hpp"
-#include "poresift/io/throats_csv.hpp"
-#include "poresift/io/vtk.hpp"
+#include "poresift/io/input_error.hpp"
+#include "poresift/io/throat_study_output.hpp"
 #include "poresift/study/throat_study.hpp"
 
 namespace poresift::cli {
@@ -39,53 +40,6 @@ struct ThroatsOptions {
   CLI::Option* timestep_opt = nullptr;
   CLI::Option* periodic_opt = nullptr;
 };
-
-std::array<bool, 3> parse_periodic(const std::string& text) {
-  if (text == "none") return {false, false, false};
-  std::array<bool, 3> p{false, false, false};
-  for (char c : text) {
-    if (c < 'x' || c > 'z' || p[c - 'x']) {
-      throw UsageError(fmt::format("--periodic: '{}' is not a set of axes; allowed: a combination of x, y, z, or none", text));
-    }
-    p[c - 'x'] = true;
-  }
-  if (text.empty()) throw UsageError("--periodic: empty; allowed: a combination of x, y, z, or none");
-  return p;
-}
-
-nlohmann::json summary_json(const study::ThroatStudy& s, const std::vector<double>& requested, const ThroatsOptions& o) {
-  const auto& a = s.analysis;
-  nlohmann::json Pp_at = nlohmann::json::object();
-  for (double r : requested) Pp_at[fmt::format("{:g}", r)] = s.Pp_at(r);
-  nlohmann::json frequencies;
-  for (auto c : throats::kConfigurations) {
-    frequencies[std::string(throats::to_string(c))] = s.configuration_frequencies[static_cast<int>(c)];
-  }
-  nlohmann::json j{
-      {"bed", o.bed_path},
-      {"n_spheres", s.n_spheres},
-      {"n_throats", a.throats.size()},
-      {"reference_diameter", a.reference_diameter_m},
-      {"tessellation", a.tessellation == throats::Tessellation::weighted_delaunay ? "weighted_delaunay" : "delaunay"},
-      {"region", {{"z_lo", a.z_lo}, {"z_hi", a.z_hi}, {"exclude_bottom_D", o.exclude_bottom}, {"exclude_top_D", o.exclude_top}}},
-      {"packing_fraction", s.packing_fraction},
-      {"coordination", number_or_null(s.coordination)},
-      {"n_contacts", s.n_contacts},
-      {"mean_overlap", s.mean_overlap_over_D},
-      {"max_overlap", s.max_overlap_over_D},
-      {"Rt_from_mean_overlap", number_or_null(thresholds::rt_of_overlap(s.mean_overlap_over_D))},
-      {"closed_throats", s.closed_throats},
-      {"full_passage_R", number_or_null(s.full_passage_R)},
-      {"R_at_Pp_0999", number_or_null(s.R_at_Pp_0999)},
-      {"configuration_frequencies", frequencies},
-      {"kinds", {{"apollonius", s.kinds[0]}, {"edge", s.kinds[1]}, {"clipped", s.kinds[2]}}},
-      {"throats_in_contact", s.throats_in_contact},
-      {"hidden_spheres", a.hidden_spheres},
-      {"passing_probability", {{"R", s.R}, {"Pp", s.Pp}}},
-  };
-  if (!requested.empty()) j["Pp_at"] = Pp_at;
-  return j;
-}
 
 void print_table(const study::ThroatStudy& s, const std::vector<double>& requested, const ThroatsOptions& o) {
   const auto& a = s.analysis;
@@ -122,7 +76,7 @@ int run(const ThroatsOptions& o) {
   const auto format = io::parse_bed_format(o.format);
   if (!format) throw UsageError(fmt::format("--format: '{}' is not a format; allowed: auto, csv, dump, data", o.format));
   io::ReadOptions read;
-  read.data_periodic = parse_periodic(o.periodic);
+  read.data_periodic = periodic_option(o.periodic);
   if (o.timestep_opt->count() > 0) read.dump_timestep = o.timestep;
   if (!std::filesystem::exists(o.bed_path)) throw UsageError(fmt::format("BED: no such file '{}'", o.bed_path));
 
@@ -141,53 +95,29 @@ int run(const ThroatsOptions& o) {
     throw UsageError(e.what());
   }
   if (o.reference_diameter > 0.0) bed.reference_diameter_m = o.reference_diameter;
-  if (bed.size() < 4) throw UsageError(fmt::format("BED: '{}' has {} spheres; a tessellation needs at least 4", o.bed_path, bed.size()));
-  if (!bed.box.periodic[2]) {
-    const double D = bed.reference_diameter();
-    const double height = (bed::bed_top(bed) - bed::bed_bottom(bed)) / D;
-    if (height <= o.exclude_bottom + o.exclude_top) {
-      throw UsageError(fmt::format("the excluded bands ({} D at the bottom, {} D at the top) leave nothing of a bed {:.3g} D "
-                                   "high: lower --exclude-bottom / --exclude-top",
-                                   o.exclude_bottom, o.exclude_top, height));
-    }
+  std::optional<study::ThroatStudyRun> run_storage;
+  try {
+    run_storage.emplace(std::move(bed), options);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(fmt::format("BED '{}': {}{}", o.bed_path, e.what(),
+                                 std::string_view(e.what()).find("excluded") != std::string_view::npos
+                                     ? ": lower --exclude-bottom / --exclude-top"
+                                     : ""));
   }
-  if (talk) std::cerr << fmt::format("poresift throats: {} spheres read; tessellating...\n", bed.size());
-  const study::ThroatStudy s = study::run_throat_study(bed, options);
-  if (talk) std::cerr << fmt::format("poresift throats: {} throats analysed\n", s.analysis.throats.size());
-
-  const nlohmann::json summary = summary_json(s, requested, o);
+  study::ThroatStudyRun& run = *run_storage;
+  run.run(talk ? run::ProgressCallback([](const run::Progress& p) { std::cerr << "poresift throats: " << p.detail << "\n"; })
+               : run::ProgressCallback{});
+  const io::ThroatStudyLabels labels{o.bed_path, requested};
   if (!o.out.empty()) {
     const std::filesystem::path dir = prepare_output_directory(o.out);
-    io::write_throats_csv(dir / "throats.csv", bed, s.analysis);
-    io::write_csv(dir / "passing_probability.csv", study::passing_probability_table(s),
-                  {fmt::format("passing probability P_p(R) of {}: fraction of {} throats with R_throat < R", o.bed_path,
-                               s.analysis.throats.size())});
-    io::write_csv(dir / "throat_size_cdf.csv", study::throat_size_cdf_table(s),
-                  {fmt::format("throat-size CDF of {}: fraction of throats with d_p/D <= x (closed: d_p = 0)", o.bed_path)});
-    io::write_csv(dir / "overlap_pdf.csv", study::overlap_pdf_table(s),
-                  {fmt::format("PDF of contact overlaps delta/D of {} ({} overlapping contacts, mean {:.6g})", o.bed_path,
-                               s.overlaps_over_D.size(), s.mean_overlap_over_D)});
-    io::write_spheres_vtp(dir / "bed.vtp", bed);
-    std::vector<Vec3> centres;
-    std::vector<double> radii, ratio, sealed, kind, configuration;
-    for (const auto& t : s.analysis.throats) {
-      centres.push_back(t.center);
-      radii.push_back(t.radius_m);
-      ratio.push_back(throats::size_ratio(t, s.analysis.reference_diameter_m));
-      sealed.push_back(t.status == ThroatStatus::open ? 0.0 : 1.0);
-      kind.push_back(static_cast<double>(t.kind));
-      configuration.push_back(static_cast<double>(t.configuration));
-    }
-    io::write_points_vtp(dir / "throats.vtp", centres, radii,
-                         {{"R_throat", ratio}, {"closed", sealed}, {"kind", kind}, {"configuration", configuration}});
-    io::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
+    io::write_throat_study_outputs(dir, run, labels);
     if (!o.no_plot) run_plot_script("throats.py", {dir.string()});
     if (talk) std::cerr << fmt::format("poresift throats: wrote {}/\n", dir.string());
   }
   if (o.json) {
-    print_json(summary);
+    std::cout << io::throat_study_summary_json(run, labels, -1) << '\n';
   } else {
-    print_table(s, requested, o);
+    print_table(run.result(), requested, o);
   }
   return 0;
 }

@@ -10,6 +10,17 @@ std::string_view periodic_axes_name(const std::array<bool, 3>& p) noexcept {
   return names[(p[0] ? 1 : 0) | (p[1] ? 2 : 0) | (p[2] ? 4 : 0)];
 }
 
+std::optional<std::array<bool, 3>> parse_periodic_axes(std::string_view text) noexcept {
+  std::array<bool, 3> p{false, false, false};
+  if (text == "none") return p;
+  if (text.empty()) return std::nullopt;
+  for (char c : text) {
+    if (c < 'x' || c > 'z' || p[c - 'x']) return std::nullopt;
+    p[c - 'x'] = true;
+  }
+  return p;
+}
+
 void Bed::reserve(std::size_t n) {
   id.reserve(n);
   type.reserve(n);

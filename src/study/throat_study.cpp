@@ -3,9 +3,36 @@
 #include <algorithm>
 #include <cmath>
 
+#include <stdexcept>
+
+#include <fmt/format.h>
+
 #include "poresift/bed/contacts.hpp"
 
 namespace poresift::study {
+
+ThroatStudyRun::ThroatStudyRun(bed::Bed bed, ThroatStudyOptions options)
+    : bed_(std::move(bed)), options_(std::move(options)) {
+  if (bed_.size() < 4)
+    throw std::invalid_argument(fmt::format("the bed has {} spheres; a tessellation needs at least 4", bed_.size()));
+  if (!bed_.box.periodic[2]) {
+    const double height = (bed::bed_top(bed_) - bed::bed_bottom(bed_)) / bed_.reference_diameter();
+    const auto& a = options_.analysis;
+    if (height <= a.exclude_bottom_D + a.exclude_top_D)
+      throw std::invalid_argument(fmt::format(
+          "the excluded bands ({} D at the bottom, {} D at the top) leave nothing of a bed {:.3g} D high",
+          a.exclude_bottom_D, a.exclude_top_D, height));
+  }
+}
+
+run::Outcome ThroatStudyRun::run(const run::ProgressCallback& progress, const run::StopToken& stop) {
+  if (finished()) return run::Outcome::finished;
+  if (stop.requested()) return run::Outcome::stopped;
+  if (progress) progress({0.0, fmt::format("{} spheres; tessellating", bed_.size())});
+  result_ = run_throat_study(bed_, options_);
+  if (progress) progress({1.0, fmt::format("{} throats analysed", result_.analysis.throats.size())});
+  return run::Outcome::finished;
+}
 
 ThroatStudy run_throat_study(const bed::Bed& bed, const ThroatStudyOptions& options) {
   ThroatStudy s;

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -29,6 +30,9 @@ constexpr double& coordinate(Vec3& v, int axis) noexcept { return axis == 0 ? v.
 
 // Periodicity as text, "xy", "xyz", "" (none): what files and the CLI use.
 std::string_view periodic_axes_name(const std::array<bool, 3>& periodic) noexcept;
+// The inverse: "xy" -> {true, true, false}; "none" for no axis; nothing for text that is not a set
+// of distinct letters x, y, z.
+std::optional<std::array<bool, 3>> parse_periodic_axes(std::string_view text) noexcept;
 
 struct Bed {
   Box box;

@@ -6,6 +6,7 @@
 
 #include "poresift/bed/bed.hpp"
 #include "poresift/bed/statistics.hpp"
+#include "poresift/run/control.hpp"
 #include "poresift/study/table.hpp"
 #include "poresift/throats/analysis.hpp"
 #include "poresift/throats/passing.hpp"
@@ -46,6 +47,27 @@ struct ThroatStudy {
 };
 
 ThroatStudy run_throat_study(const bed::Bed& bed, const ThroatStudyOptions& options = {});
+
+// The throat study in the shape of the library's runs (run/control.hpp). It cannot be stopped
+// inside the tessellation (CGAL's), only before it; it takes seconds for 10^5 spheres, and keeps
+// no state worth a checkpoint.
+class ThroatStudyRun {
+ public:
+  // Refuses (std::invalid_argument, saying why) a bed of fewer than 4 spheres, or one whose
+  // excluded bands at the floor and the free surface leave nothing to analyse.
+  ThroatStudyRun(bed::Bed bed, ThroatStudyOptions options);
+  // progress: "tessellating", then "analysed" with the throat count.
+  run::Outcome run(const run::ProgressCallback& progress = {}, const run::StopToken& stop = {});
+  bool finished() const noexcept { return result_.n_spheres > 0; }
+  const ThroatStudy& result() const noexcept { return result_; }
+  const ThroatStudyOptions& config() const noexcept { return options_; }
+  const bed::Bed& bed() const noexcept { return bed_; }
+
+ private:
+  bed::Bed bed_;
+  ThroatStudyOptions options_;
+  ThroatStudy result_;
+};
 
 // Tables for writers and plots.
 Table passing_probability_table(const ThroatStudy& s);  // R, Pp
