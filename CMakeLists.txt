@@ -68,7 +68,9 @@ find_package(CGAL REQUIRED)
 # OpenMP for the DEM force loop (src/dem); PUBLIC so that tests can set the thread count.
 find_package(OpenMP REQUIRED)
 target_link_libraries(poresift_core PUBLIC OpenMP::OpenMP_CXX)
-target_link_libraries(poresift_core PRIVATE poresift_warnings CGAL::CGAL)
+# fmt (Debian libfmt-dev) formats the reproduce plan's messages (src/study/paper_plan.cpp).
+find_package(fmt REQUIRED)
+target_link_libraries(poresift_core PRIVATE poresift_warnings CGAL::CGAL fmt::fmt)
 # sqrt without errno: the contact kernels take several square roots per contact, and with errno
 # each carries a test and a call path that also blocks vectorisation. poresift never reads errno.
 target_compile_options(poresift_core PRIVATE -fno-math-errno)
@@ -89,7 +91,6 @@ set_source_files_properties(src/percolation/fines_engine.cpp PROPERTIES COMPILE_
                             "-fno-trapping-math;-fno-rounding-math;-ffp-contract=off")
 
 # ---- readers and writers, on top of the core ----
-find_package(fmt REQUIRED)
 add_library(poresift_io
   src/io/csv.cpp
   src/io/input_error.cpp
@@ -124,15 +125,26 @@ if(PORESIFT_BUILD_BENCHMARKS)
 endif()
 
 # ---- install and package config, so that find_package(poresift) works ----
+# Component "development": the libraries, headers and CMake package, all that a consumer project
+# needs (tests/consumer installs only it: `cmake --install BUILD --component development`); the CLI,
+# its plots and studies (apps/poresift) are in the default component. A plain `cmake --install`
+# installs everything.
 include(CMakePackageConfigHelpers)
 install(TARGETS poresift_core poresift_io poresift_warnings EXPORT poresiftTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/poresift DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT poresiftTargets NAMESPACE poresift:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/poresift)
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/poresiftConfig.cmake.in
-     "@PACKAGE_INIT@\ninclude(\"\${CMAKE_CURRENT_LIST_DIR}/poresiftTargets.cmake\")\n")
-configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/poresiftConfig.cmake.in
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
+install(DIRECTORY include/poresift DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT development)
+install(EXPORT poresiftTargets NAMESPACE poresift:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/poresift
+        COMPONENT development)
+# Which find_dependency calls the package makes (cmake/poresiftConfig.cmake.in).
+get_target_property(_poresift_core_type poresift_core TYPE)
+if(_poresift_core_type STREQUAL "STATIC_LIBRARY")
+  set(PORESIFT_LIBRARY_KIND static)
+else()
+  set(PORESIFT_LIBRARY_KIND shared)
+endif()
+configure_package_config_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/poresiftConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/poresiftConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/poresift)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/poresiftConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/poresiftConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/poresiftConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/poresift)
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/poresift COMPONENT development)

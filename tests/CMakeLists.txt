@@ -93,3 +93,16 @@ if(PORESIFT_BUILD_APPS)
                    ${PROJECT_SOURCE_DIR}/studies/beds)
   set_tests_properties(cli.bed PROPERTIES LABELS cli TIMEOUT 300)
 endif()
+
+# The installed CMake package: the build tree's libraries, headers and package installed into
+# tests/consumer/ of the build folder, the project tests/consumer (find_package(poresift),
+# poresift::poresift, poresift::io) configured, built and run against it (tests/consumer/run.cmake).
+add_test(NAME package.consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+                 -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DBED=${CMAKE_CURRENT_SOURCE_DIR}/data/liggghts/bed.dump
+                 -DGENERATOR=${CMAKE_GENERATOR} -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+                 "-DCXX_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}" -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(package.consumer PROPERTIES LABELS package TIMEOUT 300)
