@@ -2,7 +2,7 @@
 """The measured table of docs/beds.md: one row per bed directory written by
 `poresift bed --config studies/beds/CASE.toml --out ROOT/CASE`, from its summary.json.
 
-Usage: studies/beds/table.py ROOT [--paper]   (ROOT e.g. /work/beds-full)
+Usage: studies/beds/table.py ROOT [--paper]   (ROOT: the folder the beds were written to)
 Prints a Markdown table: case, N, wall time (s, of the run itself; how it ran), steps, bulk phi, height (D),
 mean and max delta/D, coordination, sigma_zz / P (compressed beds) or sigma_zz / (rho phi g H / 2)
 (settled beds: the weight of the bed over the floor, halved: the mean over the height), and for
