@@ -5,7 +5,7 @@
 //                     LS growth (gamma = 1e-2) then servo compression with FIRE; the LS and DEM
 //                     parts are reported separately (ls_wall_time_s, dem_wall_time_s)
 //   BM_PeerDeckBed    our protocol on the problem of the LIGGGHTS peer deck
-//                     (shared/bench/liggghts/bed.in: 1800 spheres, 10 D x 10 D, e = 0.8, mu = 0.5),
+//                     (tests/data/liggghts/bed.in: 1800 spheres, 10 D x 10 D, e = 0.8, mu = 0.5),
 //                     to set beside that deck's time to a settled bed (bench/run_liggghts_bed.sh)
 // on 1 and 2 threads. real_time_ns is the wall time of one whole generation (Iterations(1); the
 // median of --reps repetitions, default 1). Goal: each of the paper's beds in under 3 minutes on

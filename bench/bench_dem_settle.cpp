@@ -1,5 +1,5 @@
 // DEM throughput on the settling problem of the LIGGGHTS peer deck
-// (/work/shared/bench/liggghts/bed.in): 1800 spheres, D = 5 mm, in a 10D x 10D x 40D box periodic
+// (tests/data/liggghts/bed.in): 1800 spheres, D = 5 mm, in a 10D x 10D x 40D box periodic
 // in x and y, floor at z = 0, E = 5e7 Pa, nu = 0.4, e = 0.8, mu = 0.5, rho = 2500 kg/m^3,
 // dt = 5e-6 s, skin 0.2 D, released at rest at random non-overlapping positions with z in
 // [2D, 39D] (fixed seed). A fixed number of steps (default 150,000 = 0.75 s, about as long as the deck
@@ -58,14 +58,15 @@ hi = [0.05, 0.05, 0.195]
 material = "paper"
 )";
 
-// The settled bed the LIGGGHTS deck wrote (/work/shared/bench/liggghts/bed.data), every sphere
+// The settled bed the LIGGGHTS deck wrote (PORESIFT_BENCH_DATA_DIR/bed.data, by default
+// tests/data/liggghts/bed.data), every sphere
 // mobile again: the dense, contact-dominated regime (about 3 contacts per sphere stay closed
 // every step), where the contact law, not the bookkeeping, sets the cost.
 std::string settled_scene() {
   std::string s = kScene;
   const std::string::size_type at = s.find("[[particles.random]]");
   s.resize(at);
-  s += "[[particles.file]]\npath = \"" PORESIFT_SHARED_DIR "/bench/liggghts/bed.data\"\nmaterial = \"paper\"\n";
+  s += "[[particles.file]]\npath = \"" PORESIFT_BENCH_DATA_DIR "/bed.data\"\nmaterial = \"paper\"\n";
   return s;
 }
 

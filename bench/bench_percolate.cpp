@@ -1,7 +1,7 @@
-// The fines engine's throughput on the LIGGGHTS percolation deck (/work/shared/bench/liggghts/
+// The fines engine's throughput on the LIGGGHTS percolation deck (tests/data/liggghts/
 // percolate.in): the settled bed bed.data (1800 spheres, D = 5 mm, 10D x 10D periodic, floor at
 // z = 0), 5000 fines of R = 6 or 7 at exactly the positions LIGGGHTS inserts them on one process
-// (runs/fines_init_R{6,7}_np1.dump), E = 5e7 Pa, nu = 0.4, e = 0.8, mu = 0.5, rho = 2500,
+// (fines_init_R{6,7}_np1.dump), E = 5e7 Pa, nu = 0.4, e = 0.8, mu = 0.5, rho = 2500,
 // dt = 5e-6 s, for 1 s (200,000 steps). bench/run_liggghts_percolate.sh runs LIGGGHTS on the same
 // problem in the same session and prints the ratios.
 //
@@ -12,6 +12,7 @@
 // --limit-force switch to poresift's defaults.
 //
 // Options: --R 6,7  --threads 1,2  --time 1.0  --reps 3  --bed PATH  --fines-dump PATTERN (with {R})
+//          (default: PORESIFT_BENCH_DATA_DIR, a CMake cache variable, tests/data/liggghts unless set)
 //          --fines N --seed S (release N fines in the deck's layer instead of reading the dump)
 //          --tile K (the bed repeated K x K times in x and y, e.g. 2: 20D x 20D, 7200 spheres)
 //          --scheme standard|synchronized  --limit-force  --exact  --block N
@@ -70,9 +71,9 @@ bed::Bed tiled(const bed::Bed& b, int k) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string shared = PORESIFT_SHARED_DIR;
-  std::string bed_path = shared + "/bench/liggghts/bed.data";
-  std::string dump_pattern = shared + "/bench/liggghts/runs/fines_init_R{R}_np1.dump";
+  const std::string data = PORESIFT_BENCH_DATA_DIR;
+  std::string bed_path = data + "/bed.data";
+  std::string dump_pattern = data + "/fines_init_R{R}_np1.dump";
   std::vector<double> ratios{6, 7}, thread_counts{1, 2};
   double time_s = 1.0;
   int reps = 3, tile = 1, block = 0;

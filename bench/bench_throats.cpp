@@ -3,7 +3,7 @@
 // 1,000,000-sphere bed in under 60 s and under 4 GiB. Reported against the floor that no
 // tessellation-based analysis can beat: CGAL's own construction of the same triangulation.
 //
-// Beds: the LIGGGHTS settled bed in shared/bench/liggghts/bed.dump (1800 spheres, D = 5 mm, a
+// Beds: the LIGGGHTS settled bed in tests/data/liggghts/bed.dump (1800 spheres, D = 5 mm, a
 // 10D x 10D box periodic in x and y) tiled periodically in x and y, 3 x 3 (16,200 spheres, close
 // to the paper's 15,000) and 24 x 24 (1,036,800). The bed was settled with periodic x and y, so
 // the tiles join without seams. Without the file, a jittered FCC tile of 7 x 7 x 9 cells stands in
@@ -76,8 +76,8 @@
 #include "poresift/throats/passing.hpp"
 #include "poresift/throats/tessellation.hpp"
 
-#ifndef PORESIFT_SHARED_DIR
-#define PORESIFT_SHARED_DIR "../shared"
+#ifndef PORESIFT_BENCH_DATA_DIR
+#define PORESIFT_BENCH_DATA_DIR "tests/data/liggghts"
 #endif
 
 namespace {
@@ -656,7 +656,7 @@ void print_table(const std::vector<SizeReport>& reports) {
 struct Args {
   bool quick = false, only_e2e = false, table = false;
   int reps = 5, large_reps = 1, large_tiles = 24, small_tiles = 3;
-  std::string bed = std::string(PORESIFT_SHARED_DIR) + "/bench/liggghts/bed.dump";
+  std::string bed = std::string(PORESIFT_BENCH_DATA_DIR) + "/bed.dump";
 };
 
 Args parse_args(int argc, char** argv) {

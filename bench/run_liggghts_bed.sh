@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The LIGGGHTS peer of bench_bed's BM_PeerDeckBed: /work/shared/bench/liggghts/bed.in as it is
+# The LIGGGHTS peer of bench_bed's BM_PeerDeckBed: tests/data/liggghts/bed.in as it is
 # (1800 spheres, D = 5 mm, 10D x 10D periodic in x and y, Hertz-Mindlin E = 5e7, e = 0.8,
 # mu = 0.5, dt = 5e-6, settled in 0.05 s chunks until KE < 1e-8 J), on 1 and 2 MPI processes,
 # REPS times each: the wall time to a settled bed (/usr/bin/time, start-up included) and the
@@ -12,7 +12,7 @@ set -euo pipefail
 REPS=${1:-1}
 BENCH=${2:-${PORESIFT_BENCH_BED:-}}
 HERE=$(cd "$(dirname "$0")" && pwd)
-DECK=${LIGGGHTS_DECK:-$HERE/../../shared/bench/liggghts/bed.in}
+DECK=${LIGGGHTS_DECK:-$HERE/../tests/data/liggghts/bed.in}
 LIG=${LIG:-$(command -v liggghts || true)}
 [ -n "$LIG" ] || { echo "run_liggghts_bed.sh: liggghts not found; apt-get install -y liggghts" >&2; exit 1; }
 [ -f "$DECK" ] || { echo "run_liggghts_bed.sh: no deck at $DECK" >&2; exit 1; }

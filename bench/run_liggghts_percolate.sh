@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The LIGGGHTS peer of bench_percolate: /work/shared/bench/liggghts/percolate.in (its settled bed
+# The LIGGGHTS peer of bench_percolate: tests/data/liggghts/percolate.in (its settled bed
 # bed.data, 5000 fines of R = 6 and 7 inserted at random in [top, top + 2D], Hertz with tangential
 # history, fix wall/gran floor, E = 5e7, nu = 0.4, e = 0.8, mu = 0.5, rho = 2500, dt = 5e-6, bed
 # frozen, fine-fine and bed-bed pairs excluded, skin 1.0 d_f: the deck's tuned settings) run for T s
@@ -8,7 +8,7 @@
 #
 # fine-steps/s = 5000 x steps / LIGGGHTS's "Loop time" of the main run (start-up, read_data and
 # insertion excluded, as bench_percolate times only the stepping). Medians of REPS. The fines of
-# bench_percolate are those LIGGGHTS inserts on one process (runs/fines_init_R{6,7}_np1.dump), so the
+# bench_percolate are those LIGGGHTS inserts on one process (tests/data/liggghts/fines_init_R{6,7}_np1.dump), so the
 # np = 1 runs integrate the same fines; 2 processes insert others (same statistics).
 #
 # Usage: bench/run_liggghts_percolate.sh [T=1.0] [REPS=3] [BENCH_PERCOLATE]
@@ -24,7 +24,7 @@ R_LIST=${R_LIST:-"6 7"}
 NP_LIST=${NP_LIST:-"1 2"}
 BENCH_ARGS=${BENCH_ARGS:-}
 HERE=$(cd "$(dirname "$0")" && pwd)
-DECKDIR=${LIGGGHTS_DECK_DIR:-$HERE/../../shared/bench/liggghts}
+DECKDIR=${LIGGGHTS_DECK_DIR:-$HERE/../tests/data/liggghts}
 LIG=${LIG:-$(command -v liggghts || true)}
 [ -n "$LIG" ] || { echo "run_liggghts_percolate.sh: liggghts not found; install it with: apt-get install -y liggghts" >&2; exit 1; }
 [ -f "$DECKDIR/percolate.in" ] || { echo "run_liggghts_percolate.sh: no deck at $DECKDIR" >&2; exit 1; }

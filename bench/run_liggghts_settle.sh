@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The LIGGGHTS peer of bench_dem_settle: /work/shared/bench/liggghts/bed.in (1800 spheres,
+# The LIGGGHTS peer of bench_dem_settle: tests/data/liggghts/bed.in (1800 spheres,
 # D = 5 mm, 10D x 10D x 40D periodic in x and y, Hertz-Mindlin with history, floor at z = 0,
 # E = 5e7, nu = 0.4, e = 0.8, mu = 0.5, rho = 2500, dt = 5e-6), run for a fixed number of steps
 # instead of "until settled", on 1 and 2 MPI processes, REPS times each.
@@ -25,7 +25,7 @@ STEPS=${1:-150000}
 REPS=${2:-3}
 BENCH=${3:-${PORESIFT_BENCH:-}}
 HERE=$(cd "$(dirname "$0")" && pwd)
-DECK=${LIGGGHTS_DECK:-$HERE/../../shared/bench/liggghts/bed.in}
+DECK=${LIGGGHTS_DECK:-$HERE/../tests/data/liggghts/bed.in}
 LIG=${LIG:-$(command -v liggghts || true)}
 if [ -z "$LIG" ]; then
   echo "run_liggghts_settle.sh: liggghts not found; install it with: apt-get install -y liggghts" >&2

@@ -30,9 +30,10 @@ poresift_test_tier(unit
   unit/test_percolation.cpp
   unit/test_paper_plan.cpp
 )
+# Test data lives in the repository (tests/data; the LIGGGHTS bed and decks in tests/data/liggghts,
+# with how to regenerate them): a plain clone runs every test.
 target_compile_definitions(test_unit PRIVATE PORESIFT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-                                             PORESIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                             PORESIFT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+                                             PORESIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 poresift_test_tier(property
   property/test_cell_list.cpp
   property/test_dem_conservation.cpp
@@ -57,8 +58,9 @@ poresift_test_tier(validation
   validation/test_size_distribution_paper.cpp
   validation/test_bed_generation.cpp
 )
-# The fines engine against dem::Simulation on the LIGGGHTS bed (test_percolation_vs_dem.cpp).
-target_compile_definitions(test_validation PRIVATE PORESIFT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+# The fines engine against dem::Simulation, and the two regimes, on the LIGGGHTS bed
+# (tests/data/liggghts/bed.data: test_percolation_vs_dem.cpp, test_percolation_regimes.cpp).
+target_compile_definitions(test_validation PRIVATE PORESIFT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_compile_definitions(test_validation PRIVATE PORESIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # the recipes in studies/beds
 # The throats against an independent numpy/scipy implementation (Debian's python3-scipy).
 if(PORESIFT_BUILD_APPS)

@@ -339,11 +339,10 @@ TEST(BedFormat, ParsesTheCliNames) {
   }
 }
 
-// ---- the LIGGGHTS bed in /work/shared (a real write_data and write_dump of the same bed) ----
+// ---- the LIGGGHTS bed in tests/data/liggghts (a real write_data and write_dump of the same bed) ----
 
-TEST(LammpsShared, LiggghtsDumpAndDataAgreeOnEverySphere) {
-  const fs::path dir = fs::path(PORESIFT_SHARED_DIR) / "bench" / "liggghts";
-  if (!fs::exists(dir / "bed.dump") || !fs::exists(dir / "bed.data")) GTEST_SKIP() << "no " << dir;
+TEST(LammpsLiggghts, LiggghtsDumpAndDataAgreeOnEverySphere) {
+  const fs::path dir = fs::path(PORESIFT_TEST_DATA_DIR) / "liggghts";
   const Bed dump_bed = io::read_lammps_dump(dir / "bed.dump");
   const Bed data_bed = io::read_lammps_data(dir / "bed.data", xy_periodic);
   for (const Bed* bed : {&dump_bed, &data_bed}) {

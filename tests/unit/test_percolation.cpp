@@ -20,8 +20,6 @@ namespace {
 using namespace poresift;
 using percolation::FineStatus;
 
-const std::filesystem::path kBedData = std::filesystem::path(PORESIFT_SHARED_DIR) / "bench/liggghts/bed.data";
-
 // A small periodic bed: a jittered square lattice of touching spheres, three layers, D = 5 mm.
 bed::Bed lattice_bed(int nx = 6, int layers = 3) {
   bed::Bed b;

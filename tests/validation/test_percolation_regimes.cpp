@@ -1,5 +1,5 @@
 // The paper's two regimes (Vyas et al., Sec. 2.3, Fig. 3(a)) in the LIGGGHTS settled monodisperse
-// bed (shared/bench/liggghts/bed.data: 1800 spheres, D = 5 mm, 16.7 D deep, R_t0 = 6.464): fines of
+// bed (tests/data/liggghts/bed.data: 1800 spheres, D = 5 mm, 16.7 D deep, R_t0 = 6.464): fines of
 // R = 6 (d_f > d_p of the smallest throats) are trapped near the top within 1.5 s, R = 7 pass
 // through. 1000 fines released at rest at random points of the 2 D layer above the free surface,
 // the paper's settings (E = 5e7 Pa, nu = 0.4, e = 0.8, mu = 0.5, dt = 5e-6 s, synchronized history),
@@ -22,7 +22,7 @@ namespace {
 
 using namespace poresift;
 
-const std::filesystem::path kBedData = std::filesystem::path(PORESIFT_SHARED_DIR) / "bench/liggghts/bed.data";
+const std::filesystem::path kBedData = std::filesystem::path(PORESIFT_TEST_DATA_DIR) / "liggghts/bed.data";
 
 struct Outcome {
   percolation::PopulationSample last;
@@ -58,7 +58,6 @@ Outcome run(double R, double time_s, std::size_t n = 1000) {
 }
 
 TEST(PercolationRegimes, SixIsTrappedNearTheTop) {
-  if (!std::filesystem::exists(kBedData)) GTEST_SKIP() << "no " << kBedData;
   const Outcome o = run(6.0, 1.5);
   EXPECT_GT(o.last.trapped_fraction, 0.75);
   EXPECT_LT(o.last.passed_fraction, 0.05);  // a few find a way through the 16.7 D
@@ -67,7 +66,6 @@ TEST(PercolationRegimes, SixIsTrappedNearTheTop) {
 }
 
 TEST(PercolationRegimes, SevenPasses) {
-  if (!std::filesystem::exists(kBedData)) GTEST_SKIP() << "no " << kBedData;
   const Outcome o = run(7.0, 1.0);
   EXPECT_LT(o.last.trapped_fraction, 0.03);
   EXPECT_GT(o.last.mean_depth_over_D, 8.0);

@@ -4,7 +4,7 @@
 // tolerance: the same arithmetic in the same order, so every position, velocity and angular
 // velocity is equal (==; only the sign of an exactly zero velocity component may differ).
 //
-// Bed: the 600 lowest spheres of the LIGGGHTS settled bed (shared/bench/liggghts/bed.data: D =
+// Bed: the 600 lowest spheres of the LIGGGHTS settled bed (tests/data/liggghts/bed.data: D =
 // 5 mm, 10D x 10D periodic in x and y, a floor at z = 0), about five layers. 150 fines of
 // R = 6.5 (between the trapping and passing regimes) released at rest in a layer [top, top + D],
 // so that within 20,000 steps (0.1 s) they hit the bed, bounce, roll, get trapped and reach the
@@ -32,7 +32,7 @@ constexpr double kDt = 5e-6;
 constexpr std::size_t kBedSpheres = 300;
 constexpr std::size_t kFines = 200;
 constexpr int kChunks = 30;  // of 2000 steps: 0.3 s
-const std::filesystem::path kBedData = std::filesystem::path(PORESIFT_SHARED_DIR) / "bench/liggghts/bed.data";
+const std::filesystem::path kBedData = std::filesystem::path(PORESIFT_TEST_DATA_DIR) / "liggghts/bed.data";
 
 bed::Bed lowest_spheres(std::size_t n) {
   const bed::Bed all = io::read_bed(kBedData);
@@ -180,13 +180,10 @@ Outcome expect_same_trajectories(double size_ratio, const EngineOptions& o, int 
   return out;
 }
 
-bool have_bed() { return std::filesystem::exists(kBedData); }
-
 // The trapping side of the threshold, synchronized history (the engine's default), limit_force
 // off (LIGGGHTS's default): every state identical, including the reconstructed states of fines
 // frozen in cycles.
 TEST(PercolationVsDem, SynchronizedSameTrajectories) {
-  if (!have_bed()) GTEST_SKIP() << "no " << kBedData;
   EngineOptions o;
   o.rest = 0;
   const Outcome out = expect_same_trajectories(6.0, o);
@@ -195,7 +192,6 @@ TEST(PercolationVsDem, SynchronizedSameTrajectories) {
 }
 
 TEST(PercolationVsDem, StandardSameTrajectories) {
-  if (!have_bed()) GTEST_SKIP() << "no " << kBedData;
   EngineOptions o;
   o.scheme = contact::TangentialScheme::standard;
   o.rest = 0;
@@ -205,7 +201,6 @@ TEST(PercolationVsDem, StandardSameTrajectories) {
 
 // Passing fines reach the floor (a wall here, as in the LIGGGHTS deck) and bounce and roll on it.
 TEST(PercolationVsDem, FloorSameTrajectories) {
-  if (!have_bed()) GTEST_SKIP() << "no " << kBedData;
   EngineOptions o;
   o.rest = 0;
   const Outcome out = expect_same_trajectories(9.0, o);
@@ -215,7 +210,6 @@ TEST(PercolationVsDem, FloorSameTrajectories) {
 // The engine's defaults: fines at rest for good are no longer integrated. Their positions stay
 // exactly those of the DEM's trajectory; their velocities differ by round-off only.
 TEST(PercolationVsDem, AtRestKeepsThePositions) {
-  if (!have_bed()) GTEST_SKIP() << "no " << kBedData;
   const Outcome out = expect_same_trajectories(6.0, EngineOptions{});
   EXPECT_GT(out.resting, 0u);
 }
@@ -227,7 +221,6 @@ TEST(PercolationVsDem, AtRestKeepsThePositions) {
 // contact here). So: equal to 1e-12 m (2e-10 D) over 10,000 steps. With simulation.cpp compiled
 // with -ffp-contract=off the two agree exactly here too.
 TEST(PercolationVsDem, LimitForceAgreesToRoundoff) {
-  if (!have_bed()) GTEST_SKIP() << "no " << kBedData;
   const Case c = make_case(kBedSpheres, kFines, 6.5);
   EngineOptions o;
   o.limit_force = true;
