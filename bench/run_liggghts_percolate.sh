@@ -8,8 +8,9 @@
 #
 # fine-steps/s = 5000 x steps / LIGGGHTS's "Loop time" of the main run (start-up, read_data and
 # insertion excluded, as bench_percolate times only the stepping). Medians of REPS. The fines of
-# bench_percolate are those LIGGGHTS inserts on one process (tests/data/liggghts/fines_init_R{6,7}_np1.dump), so the
-# np = 1 runs integrate the same fines; 2 processes insert others (same statistics).
+# bench_percolate are those LIGGGHTS inserts on one process
+# (tests/data/liggghts/fines_init_R{6,7}_np1.dump), so the np = 1 runs integrate the same fines;
+# 2 processes insert others (same statistics).
 #
 # Usage: bench/run_liggghts_percolate.sh [T=1.0] [REPS=3] [BENCH_PERCOLATE]
 #   BENCH_PERCOLATE (3rd argument or $PORESIFT_BENCH): the bench_percolate binary; without it only
