@@ -31,9 +31,10 @@ poresift_test_tier(unit
   unit/test_paper_plan.cpp
   unit/test_library_runs.cpp
 )
+# Test data lives in the repository (tests/data; the LIGGGHTS bed and decks in tests/data/liggghts,
+# with how to regenerate them): a plain clone runs every test.
 target_compile_definitions(test_unit PRIVATE PORESIFT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-                                             PORESIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                             PORESIFT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+                                             PORESIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 poresift_test_tier(property
   property/test_cell_list.cpp
   property/test_dem_conservation.cpp
@@ -58,8 +59,9 @@ poresift_test_tier(validation
   validation/test_size_distribution_paper.cpp
   validation/test_bed_generation.cpp
 )
-# The fines engine against dem::Simulation on the LIGGGHTS bed (test_percolation_vs_dem.cpp).
-target_compile_definitions(test_validation PRIVATE PORESIFT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+# The fines engine against dem::Simulation, and the two regimes, on the LIGGGHTS bed
+# (tests/data/liggghts/bed.data: test_percolation_vs_dem.cpp, test_percolation_regimes.cpp).
+target_compile_definitions(test_validation PRIVATE PORESIFT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_compile_definitions(test_validation PRIVATE PORESIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # the recipes in studies/beds
 # The throats against an independent numpy/scipy implementation (Debian's python3-scipy).
 if(PORESIFT_BUILD_APPS)
@@ -101,3 +103,16 @@ if(PORESIFT_BUILD_APPS)
            COMMAND ${PORESIFT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/golden.py $<TARGET_FILE:poresift> check)
   set_tests_properties(regression.golden PROPERTIES LABELS regression TIMEOUT 900)
 endif()
+
+# The installed CMake package: the build tree's libraries, headers and package installed into
+# tests/consumer/ of the build folder, the project tests/consumer (find_package(poresift),
+# poresift::poresift, poresift::io) configured, built and run against it (tests/consumer/run.cmake).
+add_test(NAME package.consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+                 -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DBED=${CMAKE_CURRENT_SOURCE_DIR}/data/liggghts/bed.dump
+                 -DGENERATOR=${CMAKE_GENERATOR} -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+                 "-DCXX_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}" -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(package.consumer PROPERTIES LABELS package TIMEOUT 300)

@@ -21,8 +21,6 @@ namespace {
 using namespace poresift;
 using percolation::FineStatus;
 
-const std::filesystem::path kBedData = std::filesystem::path(PORESIFT_SHARED_DIR) / "bench/liggghts/bed.data";
-
 using test_support::lattice_bed;
 
 double top_of(const bed::Bed& b) {
