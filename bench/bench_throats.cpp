@@ -683,7 +683,7 @@ Args parse_args(int argc, char** argv) {
 
 bool failed(const Samples& s) { return s.count("child_error") > 0; }
 
-int run(int argc, char** argv) {
+int run_benchmarks(int argc, char** argv) {
   const Args args = parse_args(argc, argv);
   const Source src = load_source(args.bed);
   const fs::path dir = fs::temp_directory_path() / ("poresift_bench_throats_" + std::to_string(getpid()));
@@ -797,7 +797,7 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   try {
-    return run(argc, argv);
+    return run_benchmarks(argc, argv);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_throats: %s\n", e.what());
     return 1;
