@@ -25,37 +25,33 @@ target_compile_options(poresift_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
 
 # ---- the library core: physics and geometry only, no CLI, no file formats ----
 add_library(poresift_core
+  src/geometry/triad.cpp src/geometry/facet_constriction.cpp src/geometry/thresholds.cpp
+  src/contact/hertz_thresholds.cpp
   src/bed/bed.cpp
-  src/bed/ls_growth.cpp
+  src/bed/cell_list.cpp
+  src/bed/contacts.cpp
+  src/bed/statistics.cpp
+  src/bed/size_distribution.cpp
   src/dem/particles.cpp
   src/dem/walls.cpp
   src/dem/neighbor_list.cpp
   src/dem/timestep.cpp
   src/dem/simulation.cpp
-  src/bed/cell_list.cpp
-  src/bed/contacts.cpp
-  src/bed/statistics.cpp
-  src/bed/size_distribution.cpp
-  src/bed/lattice_release.cpp
-  src/geometry/triad.cpp
-  src/geometry/facet_constriction.cpp
-  src/geometry/thresholds.cpp
+  src/percolation/bed_index.cpp src/percolation/fines_engine.cpp src/percolation/statistics.cpp
+  src/packing/ls_growth.cpp
+  src/packing/lattice_release.cpp
+  src/packing/insertion.cpp
+  src/packing/equilibrium.cpp
+  src/packing/fire.cpp
+  src/packing/protocol.cpp
+  src/packing/stage_runner.cpp
+  src/packing/settling.cpp
+  src/packing/compression.cpp
+  src/throats/tessellation.cpp src/throats/analysis.cpp src/throats/passing.cpp
   src/study/threshold_curves.cpp
-  src/throats/tessellation.cpp
-  src/throats/analysis.cpp
-  src/throats/passing.cpp
   src/study/paper_closed_forms.cpp
   src/study/throat_study.cpp
   src/study/paper_plan.cpp
-  src/percolation/bed_index.cpp
-  src/percolation/fines_engine.cpp
-  src/percolation/statistics.cpp
-  src/bed/equilibrium.cpp
-  src/bed/fire.cpp
-  src/bed/protocol.cpp
-  src/bed/stage_runner.cpp
-  src/bed/settling.cpp
-  src/bed/compression.cpp
 )
 add_library(poresift::poresift ALIAS poresift_core)
 set_target_properties(poresift_core PROPERTIES OUTPUT_NAME poresift EXPORT_NAME poresift)

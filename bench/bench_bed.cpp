@@ -1,4 +1,4 @@
-// Packed-bed generation, end to end, the paper's beds (bed/settling.hpp, bed/compression.hpp):
+// Packed-bed generation, end to end, the paper's beds (packing/settling.hpp, packing/compression.hpp):
 //   BM_SettledBed     the w = 0 settled bed: 15,000 spheres, D = 5 mm, 20 D x 20 D, lattice
 //                     release, k_n = 1e4 N/m settle -> 2e5 N/m FIRE (studies/beds/settled-w0.toml)
 //   BM_CompressedBed  the E = 1 GPa, P = 1e3 Pa bed: 10,000 spheres, D = 4 mm, 16 D x 16 D,
@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "one_line_json.hpp"
-#include "poresift/bed/compression.hpp"
-#include "poresift/bed/settling.hpp"
+#include "poresift/packing/compression.hpp"
+#include "poresift/packing/settling.hpp"
 
 namespace {
 
@@ -27,7 +27,7 @@ std::size_t g_settle_particles = 15000;
 std::size_t g_ls_particles = 10000;
 int g_reps = 1;
 
-void report(benchmark::State& state, const poresift::bed::ProtocolResult& r) {
+void report(benchmark::State& state, const poresift::packing::ProtocolResult& r) {
   const auto& s = r.summary;
   std::size_t steps = 0;
   for (const auto& st : r.stages) steps += st.steps;
@@ -46,34 +46,34 @@ void report(benchmark::State& state, const poresift::bed::ProtocolResult& r) {
 }
 
 void BM_SettledBed(benchmark::State& state) {
-  poresift::bed::SettlingOptions o = poresift::bed::with_particles(poresift::bed::SettlingOptions{}, g_settle_particles);
+  poresift::packing::SettlingOptions o = poresift::packing::with_particles(poresift::packing::SettlingOptions{}, g_settle_particles);
   o.threads = static_cast<int>(state.range(0));
-  poresift::bed::ProtocolResult r;
-  for (auto _ : state) r = poresift::bed::settle_bed(o);
+  poresift::packing::ProtocolResult r;
+  for (auto _ : state) r = poresift::packing::settle_bed(o);
   report(state, r);
 }
 
 void BM_PeerDeckBed(benchmark::State& state) {
   // bed.in: 1800 spheres of D = 5 mm, L = 10 D, e = 0.8, mu = 0.5 (its Hertz E = 5e7 has no
   // counterpart in the linear protocol).
-  poresift::bed::SettlingOptions o;
+  poresift::packing::SettlingOptions o;
   o.particles = 1800;
   o.side_x_over_D = o.side_y_over_D = 10.0;
   o.material.restitution = 0.8;
   o.material.friction = 0.5;
   o.threads = static_cast<int>(state.range(0));
-  poresift::bed::ProtocolResult r;
-  for (auto _ : state) r = poresift::bed::settle_bed(o);
+  poresift::packing::ProtocolResult r;
+  for (auto _ : state) r = poresift::packing::settle_bed(o);
   report(state, r);
 }
 
 void BM_CompressedBed(benchmark::State& state) {
-  poresift::bed::CompressionOptions o = poresift::bed::with_particles(poresift::bed::CompressionOptions{}, g_ls_particles);
+  poresift::packing::CompressionOptions o = poresift::packing::with_particles(poresift::packing::CompressionOptions{}, g_ls_particles);
   o.material.youngs_modulus_pa = 1e9;
   o.pressure_pa = 1e3;
   o.threads = static_cast<int>(state.range(0));
-  poresift::bed::CompressionResult r;
-  for (auto _ : state) r = poresift::bed::compress_bed(o);
+  poresift::packing::CompressionResult r;
+  for (auto _ : state) r = poresift::packing::compress_bed(o);
   report(state, r.protocol);
   const auto& st = r.protocol.stages;
   state.counters["ls_wall_time_s"] = st.empty() ? 0.0 : st.front().wall_time_s;

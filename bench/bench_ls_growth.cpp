@@ -1,6 +1,6 @@
 // Lubachevsky–Stillinger growth of the paper's bed (Sec. 3.2) to jamming: 10,000 equal spheres,
 // D = 4 mm, 16 D x 16 D periodic in x and y with walls in z at the height where phi = 0.64 would
-// fill the box (bed::box_for_packing_fraction), and the same spheres in a periodic cube of the
+// fill the box (packing::box_for_packing_fraction), and the same spheres in a periodic cube of the
 // same volume. Grown at gamma = 1e-2 from phi = 0.2 (random sequential addition) until the
 // reduced pressure passes 1e12 (Skoge et al.'s criterion). One run per case (Iterations(1)):
 // real_time_ns is the wall time of the whole generation, placement included. Target: under two
@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "one_line_json.hpp"
-#include "poresift/bed/ls_growth.hpp"
+#include "poresift/packing/ls_growth.hpp"
 
 namespace {
 
@@ -21,12 +21,12 @@ double g_growth_rate = 1e-2;
 double g_jamming_pressure = 1e12;
 constexpr double kD = 0.004;  // m
 
-poresift::bed::LsOptions paper_bed_options(bool walls_in_z) {
-  poresift::bed::LsOptions o;
+poresift::packing::LsOptions paper_bed_options(bool walls_in_z) {
+  poresift::packing::LsOptions o;
   o.relative_diameters.assign(g_spheres, 1.0);
   // The side scales with N^(1/3) so that --spheres keeps the paper's aspect ratio.
   const double side_over_d = 16.0 * std::cbrt(static_cast<double>(g_spheres) / 10000.0);
-  o.box = poresift::bed::box_for_packing_fraction(o.relative_diameters, {kD, side_over_d, 0.64, true});
+  o.box = poresift::packing::box_for_packing_fraction(o.relative_diameters, {kD, side_over_d, 0.64, true});
   if (!walls_in_z) {
     const double side = std::cbrt(o.box.volume());
     o.box.hi = {side, side, side};
@@ -40,9 +40,9 @@ poresift::bed::LsOptions paper_bed_options(bool walls_in_z) {
 
 void BM_LsJam(benchmark::State& state) {
   const bool walls_in_z = state.range(0) == 1;
-  poresift::bed::LsResult r;
+  poresift::packing::LsResult r;
   for (auto _ : state) {
-    r = poresift::bed::generate_ls_packing(paper_bed_options(walls_in_z));
+    r = poresift::packing::generate_ls_packing(paper_bed_options(walls_in_z));
     benchmark::DoNotOptimize(r.packing_fraction);
   }
   state.SetLabel(walls_in_z ? "walls_in_z" : "periodic");
@@ -50,7 +50,7 @@ void BM_LsJam(benchmark::State& state) {
   state.counters["growth_rate"] = g_growth_rate;
   state.counters["packing_fraction"] = r.packing_fraction;
   state.counters["reduced_pressure"] = r.reduced_pressure;
-  state.counters["jammed"] = r.stop_reason == poresift::bed::LsStopReason::jammed ? 1.0 : 0.0;
+  state.counters["jammed"] = r.stop_reason == poresift::packing::LsStopReason::jammed ? 1.0 : 0.0;
   state.counters["events"] = static_cast<double>(r.events);
   state.counters["collisions"] = static_cast<double>(r.collisions);
   state.counters["events_per_second"] = static_cast<double>(r.events) / r.wall_time_s;

@@ -67,6 +67,12 @@ if(PORESIFT_BUILD_APPS)
   set_tests_properties(validation.throats_vs_scipy PROPERTIES LABELS validation TIMEOUT 120)
 endif()
 
+# No include cycle between the domain folders, and every include points down the layers
+# (tests/layout/check_include_layers.py holds the order; docs/ARCHITECTURE.md, "Layers").
+add_test(NAME unit.include_layers
+         COMMAND ${PORESIFT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_include_layers.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(unit.include_layers PROPERTIES LABELS unit)
+
 # The command line's machine-readable contract, driven from Python's standard library only.
 if(PORESIFT_BUILD_APPS)
   add_test(NAME cli.contract

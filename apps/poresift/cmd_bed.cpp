@@ -83,7 +83,7 @@ dem::Wall json_wall(const nlohmann::json& j) {
 }
 
 void write_checkpoint(const std::filesystem::path& dir, const BedOptions& o, const io::BedConfig& config,
-                      const bed::ProtocolCheckpoint& c) {
+                      const packing::ProtocolCheckpoint& c) {
   nlohmann::json j{{"poresift_bed_checkpoint", 1},
                    {"config", std::filesystem::absolute(o.config).string()},
                    {"protocol", config.protocol == io::BedProtocol::settling ? "settling" : "compression"},
@@ -147,13 +147,13 @@ bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
   return !ea && !eb && ca == cb;
 }
 
-bed::ProtocolCheckpoint read_checkpoint(const std::string& path, const io::BedConfig& config,
+packing::ProtocolCheckpoint read_checkpoint(const std::string& path, const io::BedConfig& config,
                                         const std::string& config_path) {
   const nlohmann::json j = read_checkpoint_json(path);
   if (!j.contains("poresift_bed_checkpoint"))
     throw UsageError(fmt::format("--resume: '{}' is not a poresift bed checkpoint", path));
   const std::string protocol = config.protocol == io::BedProtocol::settling ? "settling" : "compression";
-  bed::ProtocolCheckpoint c;
+  packing::ProtocolCheckpoint c;
   try {
     // The checkpoint belongs to one recipe: continuing it with another would mix two beds.
     if (!same_file(j.at("config").get<std::string>(), config_path))
@@ -186,7 +186,7 @@ bed::ProtocolCheckpoint read_checkpoint(const std::string& path, const io::BedCo
     }
     if (!j.at("packing").is_null()) {
       const auto& p = j.at("packing");
-      bed::LsState s;
+      packing::LsState s;
       s.length_unit_m = p.at("length_unit").get<double>();
       s.scale = p.at("scale").get<double>();
       s.time = p.at("time").get<double>();
@@ -212,7 +212,7 @@ nlohmann::json tensor_json(const dem::Tensor3& t) {
   return a;
 }
 
-nlohmann::json stages_json(const std::vector<bed::StageReport>& stages) {
+nlohmann::json stages_json(const std::vector<packing::StageReport>& stages) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& s : stages)
     a.push_back({{"name", s.name},
@@ -258,7 +258,7 @@ int run(BedOptions& o) {
     o.resume = left_checkpoint.string();
     if (!o.quiet) std::cerr << fmt::format("poresift bed: resuming from {}\n", o.resume);
   }
-  std::optional<bed::ProtocolCheckpoint> checkpoint;
+  std::optional<packing::ProtocolCheckpoint> checkpoint;
   if (!o.resume.empty()) {
     checkpoint = read_checkpoint(o.resume, config, o.config);
     if (o.particles_opt->count() > 0 && o.particles != checkpoint->n_particles)
@@ -278,8 +278,8 @@ int run(BedOptions& o) {
   }
   config.settling.threads = config.compression.threads = o.threads;
   try {
-    if (config.protocol == io::BedProtocol::settling) bed::validate(config.settling);
-    else bed::validate(config.compression);
+    if (config.protocol == io::BedProtocol::settling) packing::validate(config.settling);
+    else packing::validate(config.compression);
   } catch (const std::invalid_argument& e) {
     throw UsageError(fmt::format("{} (after --particles/--seed)", e.what()));
   }
@@ -290,7 +290,7 @@ int run(BedOptions& o) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   double first_fraction = -1.0;  // where this call started (a resumed run starts part-way)
-  const auto progress = [&](const bed::ProtocolProgress& p) {
+  const auto progress = [&](const packing::ProtocolProgress& p) {
     if (bar.enabled()) {
       const double f = std::clamp(p.fraction, 0.0, 1.0);
       if (first_fraction < 0) first_fraction = f;
@@ -304,11 +304,11 @@ int run(BedOptions& o) {
     return interrupt.signal() == 0;
   };
 
-  bed::ProtocolResult result;
-  std::optional<bed::CompressionResult> compression;
-  const bed::ProtocolCheckpoint* resume = checkpoint ? &*checkpoint : nullptr;
+  packing::ProtocolResult result;
+  std::optional<packing::CompressionResult> compression;
+  const packing::ProtocolCheckpoint* resume = checkpoint ? &*checkpoint : nullptr;
   if (config.protocol == io::BedProtocol::settling) {
-    result = bed::settle_bed(config.settling, progress, resume);
+    result = packing::settle_bed(config.settling, progress, resume);
   } else {
     std::optional<bed::Bed> packing;
     if (!config.packing.empty()) {
@@ -321,7 +321,7 @@ int run(BedOptions& o) {
         throw UsageError(fmt::format("compression.packing: '{}' has {} spheres, the recipe {} (drop --particles?)",
                                      config.packing.string(), packing->size(), config.compression.particles));
     }
-    compression = bed::compress_bed(config.compression, progress, resume, packing ? &*packing : nullptr);
+    compression = packing::compress_bed(config.compression, progress, resume, packing ? &*packing : nullptr);
     result = compression->protocol;
   }
   bar.finish();
@@ -339,7 +339,7 @@ int run(BedOptions& o) {
   for (const char* name : {"checkpoint.json", "checkpoint.csv", "checkpoint_dem.txt", "checkpoint_reference.csv"})
     std::filesystem::remove(dir / name);
 
-  const bed::BedSummary& s = result.summary;
+  const packing::BedSummary& s = result.summary;
   io::write_bed_csv(dir / "bed.csv", result.bed);
   if (compression && compression->packing.size() > 0) io::write_bed_csv(dir / "packing.csv", compression->packing);
   if (config.output.vtk) io::write_spheres_vtp(dir / "bed.vtp", result.bed);

@@ -7,6 +7,7 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "poresift/contact/hertz_thresholds.hpp"
 #include "poresift/geometry/thresholds.hpp"
 #include "poresift/study/paper_closed_forms.hpp"
 

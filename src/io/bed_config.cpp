@@ -98,7 +98,7 @@ void read_material(const Reader& rd, const toml::table& root, contact::Material&
 }
 
 // The static criteria keys of a table, over the given defaults.
-void read_criteria(const Reader& rd, const toml::table& t, const std::string& w, bed::StaticCriteria& c) {
+void read_criteria(const Reader& rd, const toml::table& t, const std::string& w, packing::StaticCriteria& c) {
   rd.positive(t, w, "kinetic_energy_ratio", c.kinetic_energy_ratio);
   rd.positive(t, w, "unbalanced_force_ratio", c.unbalanced_force_ratio);
   if (const auto d = rd.number(t, w, "displacement")) c.displacement_over_D = *d;
@@ -107,7 +107,7 @@ void read_criteria(const Reader& rd, const toml::table& t, const std::string& w,
   rd.positive(t, w, "max_time", c.max_time_s);
 }
 
-void read_fire(const Reader& rd, const toml::table& root, bed::FireOptions& f) {
+void read_fire(const Reader& rd, const toml::table& root, packing::FireOptions& f) {
   const std::string w = "fire";
   const toml::table* t = rd.table(root, "", w);
   if (t == nullptr) return;
@@ -117,9 +117,9 @@ void read_fire(const Reader& rd, const toml::table& root, bed::FireOptions& f) {
   if (const auto n = rd.integer(*t, w, "delay_steps", 0)) f.delay_steps = static_cast<std::size_t>(*n);
 }
 
-bed::Relaxation relaxation(std::size_t index) { return index == 0 ? bed::Relaxation::damped : bed::Relaxation::fire; }
+packing::Relaxation relaxation(std::size_t index) { return index == 0 ? packing::Relaxation::damped : packing::Relaxation::fire; }
 
-void read_settling(const Reader& rd, const toml::table& root, bed::SettlingOptions& o) {
+void read_settling(const Reader& rd, const toml::table& root, packing::SettlingOptions& o) {
   const std::string w = "settling";
   const toml::table* t = rd.table(root, "", w);
   if (root.get("compression") != nullptr) rd.fail(root.get("compression"), "compression", "only for protocol = \"compression\"");
@@ -141,24 +141,24 @@ void read_settling(const Reader& rd, const toml::table& root, bed::SettlingOptio
     double f = 0.0;
     rd.number_in(*t, w, "time_step_fraction", f, 0.0, 0.3, true, false);
     every_stage_fraction = f;
-    for (bed::SettlingStage& s : o.stages) s.time_step_fraction = f;
+    for (packing::SettlingStage& s : o.stages) s.time_step_fraction = f;
   }
   rd.positive(*t, w, "skin", o.skin_over_D);
   if (const toml::node* n = t->get("stage")) {
     const auto* a = n->as_array();
     if (a == nullptr || !a->is_array_of_tables() || a->empty()) rd.fail(n, w + ".stage", "must be an array of tables ([[settling.stage]])");
-    const auto defaults = bed::SettlingOptions::default_settling_stages();
+    const auto defaults = packing::SettlingOptions::default_settling_stages();
     o.stages.clear();
     for (std::size_t i = 0; i < a->size(); ++i) {
       const std::string ws = fmt::format("settling.stage[{}]", i);
       const auto& st = *(*a)[i].as_table();
       rd.check_keys(st, ws, {"stiffness", "relaxation", "kinetic_energy_ratio", "unbalanced_force_ratio", "displacement",
                              "check_interval", "max_time", "time_step_fraction"});
-      bed::SettlingStage s = defaults[std::min<std::size_t>(i, 1)];
+      packing::SettlingStage s = defaults[std::min<std::size_t>(i, 1)];
       if (st.get("stiffness") == nullptr) rd.fail(&st, ws + ".stiffness", "required key missing (linear k_n, N/m)");
       rd.positive(st, ws, "stiffness", s.normal_stiffness_n_m);
       if (const auto r = rd.choice(st, ws, "relaxation", {"damped", "fire"})) s.relaxation = relaxation(*r);
-      else s.relaxation = i == 0 ? bed::Relaxation::damped : bed::Relaxation::fire;
+      else s.relaxation = i == 0 ? packing::Relaxation::damped : packing::Relaxation::fire;
       read_criteria(rd, st, ws, s.criteria);
       if (every_stage_fraction) s.time_step_fraction = *every_stage_fraction;
       rd.number_in(st, ws, "time_step_fraction", s.time_step_fraction, 0.0, 0.3, true, false);
@@ -167,7 +167,7 @@ void read_settling(const Reader& rd, const toml::table& root, bed::SettlingOptio
   }
 }
 
-void read_compression(const Reader& rd, const toml::table& root, bed::CompressionOptions& o, std::filesystem::path& packing) {
+void read_compression(const Reader& rd, const toml::table& root, packing::CompressionOptions& o, std::filesystem::path& packing) {
   const std::string w = "compression";
   if (root.get("settling") != nullptr) rd.fail(root.get("settling"), "settling", "only for protocol = \"settling\"");
   const toml::table* t = rd.table(root, "", w);
@@ -240,7 +240,7 @@ BedConfig parse_bed_config(std::string_view text, const std::filesystem::path& s
       read_settling(rd, root, o);
       read_fire(rd, root, o.fire);
       section = rd.table(root, "", "settling");
-      bed::validate(o);
+      packing::validate(o);
     } else {
       auto& o = c.compression;
       if (particles) o.particles = static_cast<std::size_t>(*particles);
@@ -250,7 +250,7 @@ BedConfig parse_bed_config(std::string_view text, const std::filesystem::path& s
       read_compression(rd, root, o, c.packing);
       read_fire(rd, root, o.fire);
       section = rd.table(root, "", "compression");
-      bed::validate(o);
+      packing::validate(o);
     }
   } catch (const std::invalid_argument& e) {
     // What only the whole recipe shows (a stage's criteria, the box against the sizes).
@@ -266,8 +266,8 @@ BedConfig read_bed_config(const std::filesystem::path& path) {
 }
 
 void set_particles(BedConfig& c, std::size_t n) {
-  if (c.protocol == BedProtocol::settling) c.settling = bed::with_particles(c.settling, n);
-  else c.compression = bed::with_particles(c.compression, n);
+  if (c.protocol == BedProtocol::settling) c.settling = packing::with_particles(c.settling, n);
+  else c.compression = packing::with_particles(c.compression, n);
 }
 
 void set_seed(BedConfig& c, std::uint64_t seed) {

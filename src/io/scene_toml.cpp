@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "poresift/io/bed_file.hpp"
+#include "poresift/packing/insertion.hpp"
 #include "toml_reader.hpp"
 
 namespace poresift::io {
@@ -64,74 +65,6 @@ class Reader : public detail::TomlReader {
     if (!v) missing(t, where, key);
     return *v;
   }
-};
-
-// Finds spheres overlapping a candidate: a uniform grid over the box (cells at least one
-// largest diameter wide, so overlapping spheres are in neighbouring cells), minimum image on
-// periodic axes. Used for random insertion, where brute force would be quadratic.
-class OverlapGrid {
- public:
-  OverlapGrid(const bed::Box& box, double max_radius) : box_(box) {
-    for (int a = 0; a < 3; ++a) {
-      const double len = box.length(a);
-      n_[a] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(len / (2.0 * max_radius))));
-      n_[a] = std::min<std::int64_t>(n_[a], 512);
-      cell_[a] = len / static_cast<double>(n_[a]);
-    }
-  }
-  void add(const Vec3& p, double r) {
-    centres_.push_back(p);
-    radii_.push_back(r);
-    cells_[key(cell_of(p))].push_back(centres_.size() - 1);
-  }
-  bool overlaps(const Vec3& p, double r) const {
-    const auto c = cell_of(p);
-    for (std::int64_t dx = -1; dx <= 1; ++dx)
-      for (std::int64_t dy = -1; dy <= 1; ++dy)
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          std::array<std::int64_t, 3> q{c[0] + dx, c[1] + dy, c[2] + dz};
-          bool skip = false;
-          for (int a = 0; a < 3; ++a) {
-            if (q[a] < 0 || q[a] >= n_[a]) {
-              if (!box_.periodic[a]) skip = true;
-              else q[a] = (q[a] + n_[a]) % n_[a];
-            }
-          }
-          if (skip) continue;
-          const auto it = cells_.find(key(q));
-          if (it == cells_.end()) continue;
-          for (std::size_t j : it->second) {
-            Vec3 d = centres_[j] - p;
-            for (int a = 0; a < 3; ++a) {
-              if (!box_.periodic[a]) continue;
-              double& x = bed::coordinate(d, a);
-              const double len = box_.length(a);
-              if (x > 0.5 * len) x -= len; else if (x < -0.5 * len) x += len;
-            }
-            const double s = r + radii_[j];
-            if (norm2(d) < s * s) return true;
-          }
-        }
-    return false;
-  }
-
- private:
-  std::array<std::int64_t, 3> cell_of(const Vec3& p) const {
-    std::array<std::int64_t, 3> c{};
-    for (int a = 0; a < 3; ++a) {
-      const auto i = static_cast<std::int64_t>(std::floor((bed::coordinate(p, a) - bed::coordinate(box_.lo, a)) / cell_[a]));
-      c[a] = std::clamp<std::int64_t>(i, 0, n_[a] - 1);
-    }
-    return c;
-  }
-  std::int64_t key(const std::array<std::int64_t, 3>& c) const { return (c[2] * n_[1] + c[1]) * n_[0] + c[0]; }
-
-  bed::Box box_;
-  std::int64_t n_[3] = {1, 1, 1};
-  double cell_[3] = {1, 1, 1};
-  std::vector<Vec3> centres_;
-  std::vector<double> radii_;
-  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells_;
 };
 
 struct Names {
@@ -362,26 +295,14 @@ void read_particles(const Reader& rd, const toml::table& root, SceneConfig& s, c
       const double jitter = rd.number(t, where, "jitter").value_or(0.0);
       if (!(jitter >= 0.0 && jitter <= 1.0)) rd.fail(t.get("jitter"), where + ".jitter", "must lie in [0, 1]");
       const auto limit = rd.integer(t, where, "count", 1);
-      std::size_t m[3];
-      for (int a = 0; a < 3; ++a) {
-        const double len = bed::coordinate(hi, a) - bed::coordinate(lo, a);
-        m[a] = len > 0.0 ? static_cast<std::size_t>(std::floor(len / spacing)) : 0;
-      }
+      packing::LatticeFill fill{lo, hi, spacing, r, jitter, std::nullopt};
+      if (limit) fill.count = static_cast<std::size_t>(*limit);
+      const auto m = packing::lattice_sites_per_axis(fill);
       if (m[0] * m[1] * m[2] == 0) rd.fail(&t, where, "the region [lo, hi] holds no lattice site; widen it or lower spacing");
-      std::uniform_real_distribution<double> u(-1.0, 1.0);
-      const double amplitude = jitter * 0.5 * (spacing - 2.0 * r) / std::sqrt(3.0);  // |offset| <= half the gap
-      std::size_t placed = 0;
-      const std::size_t max_count = limit ? static_cast<std::size_t>(*limit) : std::numeric_limits<std::size_t>::max();
-      for (std::size_t k = 0; k < m[2] && placed < max_count; ++k)
-        for (std::size_t j = 0; j < m[1] && placed < max_count; ++j)
-          for (std::size_t i = 0; i < m[0] && placed < max_count; ++i, ++placed) {
-            Vec3 x = lo + Vec3{(static_cast<double>(i) + 0.5) * spacing, (static_cast<double>(j) + 0.5) * spacing,
-                               (static_cast<double>(k) + 0.5) * spacing};
-            if (amplitude > 0.0) x += amplitude * Vec3{u(rng), u(rng), u(rng)};
-            add(x, r, c, c.velocity, c.angular_velocity);
-          }
-      if (limit && placed < max_count)
-        rd.fail(t.get("count"), where + ".count", fmt::format("the lattice has only {} sites", placed));
+      const std::vector<Vec3> sites = packing::fill_lattice(fill, rng);
+      if (fill.count && sites.size() < *fill.count)
+        rd.fail(t.get("count"), where + ".count", fmt::format("the lattice has only {} sites", sites.size()));
+      for (const Vec3& x : sites) add(x, r, c, c.velocity, c.angular_velocity);
     } else {  // random
       rd.check_keys(t, where, {"lo", "hi", "count", "radius", "max_attempts", "velocity", "material", "group"});
       const BlockCommon c = read_common(rd, t, where, names);
@@ -397,22 +318,12 @@ void read_particles(const Reader& rd, const toml::table& root, SceneConfig& s, c
       const auto n_count = static_cast<std::size_t>(*count);
       const auto max_attempts = static_cast<std::size_t>(rd.integer(t, where, "max_attempts", 1).value_or(
           static_cast<std::int64_t>(1000 * n_count)));
-      double r_max = r;
-      for (double x : P.radius_m) r_max = std::max(r_max, x);
-      OverlapGrid grid(s.box, r_max);
-      for (std::size_t i = 0; i < P.size(); ++i) grid.add(P.position_m[i], P.radius_m[i]);
-      std::uniform_real_distribution<double> ux(lo.x + r, hi.x - r), uy(lo.y + r, hi.y - r), uz(lo.z + r, hi.z - r);
-      std::size_t placed = 0, attempts = 0;
-      while (placed < n_count) {
-        if (attempts++ >= max_attempts)
-          rd.fail(&t, where, fmt::format("placed only {} of {} spheres in {} attempts; enlarge the region or lower count",
-                                         placed, n_count, max_attempts));
-        const Vec3 x{ux(rng), uy(rng), uz(rng)};
-        if (grid.overlaps(x, r)) continue;
-        grid.add(x, r);
-        add(x, r, c, c.velocity, c.angular_velocity);
-        ++placed;
-      }
+      const packing::InsertionResult placed =
+          packing::insert_random(s.box, P.position_m, P.radius_m, {lo, hi, r, n_count, max_attempts}, rng);
+      if (!placed.complete)
+        rd.fail(&t, where, fmt::format("placed only {} of {} spheres in {} attempts; enlarge the region or lower count",
+                                       placed.centres.size(), n_count, max_attempts));
+      for (const Vec3& x : placed.centres) add(x, r, c, c.velocity, c.angular_velocity);
     }
   }
   if (P.size() == 0) rd.fail(n, "particles", "the blocks give no particles");

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "poresift/contact/hertz_thresholds.hpp"
 #include "poresift/geometry/thresholds.hpp"
 
 namespace poresift::study {

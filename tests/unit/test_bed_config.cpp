@@ -89,11 +89,11 @@ TEST(BedConfig, SettlingParses) {
   EXPECT_EQ(o.material.friction, 0.1);
   ASSERT_EQ(o.stages.size(), 2u);
   EXPECT_EQ(o.stages[0].normal_stiffness_n_m, 1e4);
-  EXPECT_EQ(o.stages[0].relaxation, bed::Relaxation::damped);  // the first stage's default
-  EXPECT_EQ(o.stages[1].relaxation, bed::Relaxation::fire);
+  EXPECT_EQ(o.stages[0].relaxation, packing::Relaxation::damped);  // the first stage's default
+  EXPECT_EQ(o.stages[1].relaxation, packing::Relaxation::fire);
   EXPECT_EQ(o.stages[1].criteria.unbalanced_force_ratio, 2e-4);
   // Unset criteria keep the defaults of their position.
-  EXPECT_EQ(o.stages[1].criteria.check_interval_s, bed::SettlingOptions::default_settling_stages()[1].criteria.check_interval_s);
+  EXPECT_EQ(o.stages[1].criteria.check_interval_s, packing::SettlingOptions::default_settling_stages()[1].criteria.check_interval_s);
   EXPECT_EQ(o.stages[0].time_step_fraction, 0.1);  // the default
   EXPECT_EQ(o.stages[1].time_step_fraction, 0.1);
   EXPECT_TRUE(c.output.vtk);
@@ -126,7 +126,7 @@ TEST(BedConfig, CompressionParses) {
   EXPECT_EQ(o.pressure_pa, 1e3);
   EXPECT_EQ(o.target_mean_overlap, 0.0);
   EXPECT_EQ(o.distribution.diameter_m, 4e-3);  // the compression default: the paper's 4 mm
-  EXPECT_EQ(o.relaxation, bed::Relaxation::fire);
+  EXPECT_EQ(o.relaxation, packing::Relaxation::fire);
   const io::BedConfig t = io::parse_bed_config(edit(kCompress, "pressure = 1e3", "target_mean_overlap = 0.01"), "bed.toml");
   EXPECT_EQ(t.compression.target_mean_overlap, 0.01);
   EXPECT_EQ(t.compression.pressure_pa, 0.0);  // found by the protocol

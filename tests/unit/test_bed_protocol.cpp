@@ -1,5 +1,5 @@
 // The pieces of the bed protocols: the FIRE kernel, the equilibrium measures, the force-balance
-// estimates, time steps, scaling and validation (bed/fire.hpp, equilibrium.hpp, settling.hpp,
+// estimates, time steps, scaling and validation (packing/fire.hpp, equilibrium.hpp, settling.hpp,
 // compression.hpp).
 #include <gtest/gtest.h>
 
@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "poresift/bed/compression.hpp"
-#include "poresift/bed/equilibrium.hpp"
-#include "poresift/bed/fire.hpp"
-#include "poresift/bed/settling.hpp"
+#include "poresift/packing/compression.hpp"
+#include "poresift/packing/equilibrium.hpp"
+#include "poresift/packing/fire.hpp"
+#include "poresift/packing/settling.hpp"
 #include "poresift/contact/hertz.hpp"
 #include "poresift/dem/simulation.hpp"
 #include "poresift/dem/timestep.hpp"
@@ -57,10 +57,10 @@ dem::Simulation column(std::size_t n, double k, double restitution, const std::v
 
 TEST(BedFire, MixesTowardsTheForceWhenGoingDownhill) {
   std::vector<Vec3> v{{1.0, 1.0, 0.0}}, f{{0.0, 2.0, 0.0}}, w, t;
-  bed::FireOptions o;
-  bed::FireState s;
+  packing::FireOptions o;
+  packing::FireState s;
   s.alpha = 0.1;
-  const double power = bed::fire_mix(v, f, w, t, o, s);
+  const double power = packing::fire_mix(v, f, w, t, o, s);
   EXPECT_DOUBLE_EQ(power, 2.0);
   // v <- 0.9 v + 0.1 |v| F/|F|
   EXPECT_DOUBLE_EQ(v[0].x, 0.9);
@@ -73,11 +73,11 @@ TEST(BedFire, MixesTowardsTheForceWhenGoingDownhill) {
 TEST(BedFire, QuenchesWhenGoingUphill) {
   std::vector<Vec3> v{{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}}, f{{-1.0, 0.0, 0.0}, {0.0, 0.5, 0.0}};
   std::vector<Vec3> w{{0.0, 0.0, 3.0}, {0.0, 0.0, 0.0}}, t{{0.0, 0.0, -1.0}, {0.0, 0.0, 0.0}};
-  bed::FireOptions o;
-  bed::FireState s;
+  packing::FireOptions o;
+  packing::FireState s;
   s.alpha = 0.02;
   s.positive_steps = 40;
-  EXPECT_LT(bed::fire_mix(v, f, w, t, o, s), 0.0);  // -1 + 0.5 - 3
+  EXPECT_LT(packing::fire_mix(v, f, w, t, o, s), 0.0);  // -1 + 0.5 - 3
   for (const auto& x : v) EXPECT_EQ(x, Vec3{});
   for (const auto& x : w) EXPECT_EQ(x, Vec3{});
   EXPECT_DOUBLE_EQ(s.alpha, o.alpha_start);
@@ -86,13 +86,13 @@ TEST(BedFire, QuenchesWhenGoingUphill) {
 }
 
 TEST(BedFire, AlphaShrinksAfterTheDelay) {
-  bed::FireOptions o;
+  packing::FireOptions o;
   o.delay_steps = 2;
-  bed::FireState s;
+  packing::FireState s;
   s.alpha = 0.1;
   for (int k = 0; k < 4; ++k) {
     std::vector<Vec3> v{{1.0, 0.0, 0.0}}, f{{1.0, 0.0, 0.0}}, w, t;
-    bed::fire_mix(v, f, w, t, o, s);
+    packing::fire_mix(v, f, w, t, o, s);
   }
   EXPECT_DOUBLE_EQ(s.alpha, 0.1 * o.alpha_decay * o.alpha_decay);  // steps 3 and 4
 }
@@ -100,9 +100,9 @@ TEST(BedFire, AlphaShrinksAfterTheDelay) {
 TEST(BedFire, AtRestStaysAtRest) {
   // Frozen particles: F = 0 and v = 0 stay so, and do not spoil the others' mixing.
   std::vector<Vec3> v{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}, f{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}, w, t;
-  bed::FireOptions o;
-  bed::FireState s;
-  bed::fire_mix(v, f, w, t, o, s);
+  packing::FireOptions o;
+  packing::FireState s;
+  packing::fire_mix(v, f, w, t, o, s);
   EXPECT_EQ(v[0], Vec3{});
   EXPECT_DOUBLE_EQ(v[1].x, 1.0);
 }
@@ -113,12 +113,12 @@ TEST(BedFire, RelaxesAColumnFasterThanItsDashpots) {
   const std::vector<double> lift{0, 2e-6, 4e-6, 6e-6, 8e-6, 1e-5};
   const auto steps_to_rest = [&](bool fire) {
     dem::Simulation sim = column(6, 1e4, 0.9, lift);
-    bed::FireOptions o;
-    bed::FireState s;
+    packing::FireOptions o;
+    packing::FireState s;
     for (std::size_t n = 1; n <= 400000; ++n) {
       sim.step();
-      if (fire) bed::fire_update(sim, o, s);
-      if (n % 50 == 0 && bed::measure_equilibrium(sim).unbalanced_force_ratio < 1e-6) return n;
+      if (fire) packing::fire_update(sim, o, s);
+      if (n % 50 == 0 && packing::measure_equilibrium(sim).unbalanced_force_ratio < 1e-6) return n;
     }
     return std::size_t{400000};
   };
@@ -143,45 +143,45 @@ TEST(BedEquilibrium, SphereOnTheFloorIsBalancedAndARattler) {
   bed::Box box;
   box.hi = {0.02, 0.02, 0.1};
   const dem::Simulation sim(p, {contact::Material{5e7, 0.4, 0.5, 0.1, 2500.0}}, {dem::fixed_wall(2, true, 0.0)}, box, c);
-  const bed::EquilibriumMeasures e = bed::measure_equilibrium(sim);
+  const packing::EquilibriumMeasures e = packing::measure_equilibrium(sim);
   EXPECT_EQ(e.contacts, 1u);
   EXPECT_NEAR(e.mean_contact_force_n, m * 9.81, 1e-12 * m * 9.81);
   EXPECT_LT(e.unbalanced_force_ratio, 1e-9);
   EXPECT_EQ(e.rattlers, 1u);  // one contact: not load-bearing
-  EXPECT_EQ(bed::contact_counts(sim), std::vector<std::uint32_t>{1});
-  EXPECT_DOUBLE_EQ(bed::lifting_energy_j(sim, 2.0 * r), m * 9.81 * 2.0 * r);
+  EXPECT_EQ(packing::contact_counts(sim), std::vector<std::uint32_t>{1});
+  EXPECT_DOUBLE_EQ(packing::lifting_energy_j(sim, 2.0 * r), m * 9.81 * 2.0 * r);
 }
 
 TEST(BedEquilibrium, FreeFlightIsNotStatic) {
   dem::Simulation sim = column(3, 1e4, 0.5, {0.01, 0.01, 0.01});  // all lifted off the floor
-  const bed::EquilibriumMeasures e = bed::measure_equilibrium(sim);
+  const packing::EquilibriumMeasures e = packing::measure_equilibrium(sim);
   EXPECT_EQ(e.contacts, 0u);
   EXPECT_TRUE(std::isinf(e.unbalanced_force_ratio));
-  bed::StaticCriteria c;
-  const auto check = bed::check_static(sim, c, 1.0, 5e-3, sim.particles().position_m, 0.0, 0.0);
+  packing::StaticCriteria c;
+  const auto check = packing::check_static(sim, c, 1.0, 5e-3, sim.particles().position_m, 0.0, 0.0);
   EXPECT_FALSE(check.passed);
 }
 
 TEST(BedEquilibrium, FirstCheckNeedsAReference) {
   dem::Simulation sim = column(3, 1e4, 0.5);
-  bed::StaticCriteria c;
+  packing::StaticCriteria c;
   c.unbalanced_force_ratio = 1e9;  // only the displacement test can fail
   c.kinetic_energy_ratio = 1e9;
-  EXPECT_FALSE(bed::check_static(sim, c, 1.0, 5e-3, {}, 0.0, 0.0).passed);
-  EXPECT_TRUE(bed::check_static(sim, c, 1.0, 5e-3, sim.particles().position_m, 0.0, 0.0).passed);
+  EXPECT_FALSE(packing::check_static(sim, c, 1.0, 5e-3, {}, 0.0, 0.0).passed);
+  EXPECT_TRUE(packing::check_static(sim, c, 1.0, 5e-3, sim.particles().position_m, 0.0, 0.0).passed);
   c.displacement_over_D = -1.0;  // off
-  EXPECT_TRUE(bed::check_static(sim, c, 1.0, 5e-3, {}, 0.0, 0.0).passed);
+  EXPECT_TRUE(packing::check_static(sim, c, 1.0, 5e-3, {}, 0.0, 0.0).passed);
 }
 
 TEST(BedEquilibrium, PressureTest) {
   dem::Simulation sim = column(3, 1e4, 0.5);
-  bed::StaticCriteria c;
+  packing::StaticCriteria c;
   c.unbalanced_force_ratio = 1e9;
   c.kinetic_energy_ratio = 1e9;
   c.displacement_over_D = -1.0;
   c.pressure_tolerance = 1e-3;
-  EXPECT_TRUE(bed::check_static(sim, c, 1.0, 5e-3, {}, 1000.5, 1000.0).passed);
-  const auto off = bed::check_static(sim, c, 1.0, 5e-3, {}, 1002.0, 1000.0);
+  EXPECT_TRUE(packing::check_static(sim, c, 1.0, 5e-3, {}, 1000.5, 1000.0).passed);
+  const auto off = packing::check_static(sim, c, 1.0, 5e-3, {}, 1002.0, 1000.0);
   EXPECT_FALSE(off.passed);
   EXPECT_NEAR(off.pressure_error, 2e-3, 1e-15);
 }
@@ -191,80 +191,80 @@ TEST(BedEquilibrium, PressureTest) {
 TEST(BedCompression, ForceBalanceEstimate) {
   // <f> = pi D^2 P / (z phi), and the Hertz overlap is the inverse of contact::hertz_force.
   const double D = 4e-3;
-  EXPECT_DOUBLE_EQ(bed::mean_contact_force_estimate(1e3, D, 6.0, 0.64), std::numbers::pi * D * D * 1e3 / (6.0 * 0.64));
+  EXPECT_DOUBLE_EQ(packing::mean_contact_force_estimate(1e3, D, 6.0, 0.64), std::numbers::pi * D * D * 1e3 / (6.0 * 0.64));
   const double e_star = contact::effective_modulus({1e9, 0.3}, {1e9, 0.3});
   EXPECT_DOUBLE_EQ(e_star, 1e9 / (2.0 * (1.0 - 0.09)));
   const double f = contact::hertz_force(e_star, D / 4.0, 3e-6);
-  EXPECT_NEAR(bed::hertz_overlap_over_D(f, e_star, D), 3e-6 / D, 1e-12);
+  EXPECT_NEAR(packing::hertz_overlap_over_D(f, e_star, D), 3e-6 / D, 1e-12);
   // The brief's check: E = 1 GPa, P = 1e3 Pa is far below the paper's 0.65 %.
-  const double est = bed::force_balance_overlap_over_D(1e3, {1e9, 0.3, 0.8, 0.5, 2500.0}, D, 6.0, 0.64);
+  const double est = packing::force_balance_overlap_over_D(1e3, {1e9, 0.3, 0.8, 0.5, 2500.0}, D, 6.0, 0.64);
   EXPECT_NEAR(est, 1.709e-4, 0.001e-4);
   // delta ~ (P/E)^(2/3): E/P alone matters.
-  EXPECT_NEAR(bed::force_balance_overlap_over_D(1e4, {1e10, 0.3, 0.8, 0.5, 2500.0}, D, 6.0, 0.64), est, 1e-15);
+  EXPECT_NEAR(packing::force_balance_overlap_over_D(1e4, {1e10, 0.3, 0.8, 0.5, 2500.0}, D, 6.0, 0.64), est, 1e-15);
 }
 
 TEST(BedSettling, TimeStepIsAFractionOfTheSmallestContactTime) {
-  bed::SettlingOptions o;
+  packing::SettlingOptions o;
   o.distribution.kind = bed::SizeDistributionKind::uniform;
   o.distribution.half_width = 0.5;
   const double m_star = 0.5 * dem::sphere_mass(0.5 * 2.5e-3, 2500.0);  // two 2.5 mm spheres
-  bed::SettlingStage stage;
+  packing::SettlingStage stage;
   stage.normal_stiffness_n_m = 1e4;
   stage.time_step_fraction = 0.1;
-  EXPECT_NEAR(bed::settling_time_step(o, stage), 0.1 * std::numbers::pi * std::sqrt(m_star / 1e4), 1e-15);
-  for (const auto& s : bed::SettlingOptions::default_settling_stages()) EXPECT_EQ(s.time_step_fraction, 0.1);
+  EXPECT_NEAR(packing::settling_time_step(o, stage), 0.1 * std::numbers::pi * std::sqrt(m_star / 1e4), 1e-15);
+  for (const auto& s : packing::SettlingOptions::default_settling_stages()) EXPECT_EQ(s.time_step_fraction, 0.1);
 }
 
 TEST(BedSettling, WithParticlesKeepsTheAspectRatio) {
-  bed::SettlingOptions o;
-  const bed::SettlingOptions s = bed::with_particles(o, 1875);  // 15000 / 8
+  packing::SettlingOptions o;
+  const packing::SettlingOptions s = packing::with_particles(o, 1875);  // 15000 / 8
   EXPECT_EQ(s.particles, 1875u);
   EXPECT_NEAR(s.side_x_over_D, 10.0, 1e-12);
   EXPECT_NEAR(s.side_y_over_D, 10.0, 1e-12);
-  bed::CompressionOptions c;
-  const bed::CompressionOptions t = bed::with_particles(c, 1250);
+  packing::CompressionOptions c;
+  const packing::CompressionOptions t = packing::with_particles(c, 1250);
   EXPECT_NEAR(t.side_over_D, 8.0, 1e-12);
 }
 
 TEST(BedSettling, DefaultStagesSettleSoftThenStiffen) {
-  const auto stages = bed::SettlingOptions::default_settling_stages();
+  const auto stages = packing::SettlingOptions::default_settling_stages();
   ASSERT_EQ(stages.size(), 2u);
-  EXPECT_EQ(stages[0].relaxation, bed::Relaxation::damped);
-  EXPECT_EQ(stages[1].relaxation, bed::Relaxation::fire);
+  EXPECT_EQ(stages[0].relaxation, packing::Relaxation::damped);
+  EXPECT_EQ(stages[1].relaxation, packing::Relaxation::fire);
   EXPECT_LT(stages[0].normal_stiffness_n_m, stages[1].normal_stiffness_n_m);
-  EXPECT_NE(bed::describe(bed::SettlingOptions{}).find("fire"), std::string::npos);
+  EXPECT_NE(packing::describe(packing::SettlingOptions{}).find("fire"), std::string::npos);
 }
 
 TEST(BedSettling, RefusesBadOptions) {
-  bed::SettlingOptions o;
+  packing::SettlingOptions o;
   o.stages.clear();
-  EXPECT_NE(message_of([&] { bed::validate(o); }).find("at least one stage"), std::string::npos);
+  EXPECT_NE(message_of([&] { packing::validate(o); }).find("at least one stage"), std::string::npos);
   o = {};
   o.stages[1].time_step_fraction = 0.5;
-  EXPECT_NE(message_of([&] { bed::validate(o); }).find("stages[1].time_step_fraction"), std::string::npos);
+  EXPECT_NE(message_of([&] { packing::validate(o); }).find("stages[1].time_step_fraction"), std::string::npos);
   o = {};
   o.stages[1].normal_stiffness_n_m = -1.0;
-  EXPECT_NE(message_of([&] { bed::validate(o); }).find("stages[1].normal_stiffness_n_m"), std::string::npos);
+  EXPECT_NE(message_of([&] { packing::validate(o); }).find("stages[1].normal_stiffness_n_m"), std::string::npos);
   o = {};
   o.material.friction = -0.1;
-  EXPECT_NE(message_of([&] { bed::validate(o); }).find("friction"), std::string::npos);
+  EXPECT_NE(message_of([&] { packing::validate(o); }).find("friction"), std::string::npos);
 }
 
 TEST(BedCompression, RefusesBadOptions) {
-  bed::CompressionOptions o;
+  packing::CompressionOptions o;
   o.pressure_pa = 0.0;
-  EXPECT_NE(message_of([&] { bed::validate(o); }).find("pressure_pa"), std::string::npos);
+  EXPECT_NE(message_of([&] { packing::validate(o); }).find("pressure_pa"), std::string::npos);
   o.target_mean_overlap = 0.2;
-  EXPECT_NE(message_of([&] { bed::validate(o); }).find("target_mean_overlap"), std::string::npos);
+  EXPECT_NE(message_of([&] { packing::validate(o); }).find("target_mean_overlap"), std::string::npos);
   o.target_mean_overlap = 0.01;
-  EXPECT_EQ(message_of([&] { bed::validate(o); }), "");
+  EXPECT_EQ(message_of([&] { packing::validate(o); }), "");
   o.ls_box_packing_fraction = 0.8;
-  EXPECT_NE(message_of([&] { bed::validate(o); }).find("ls_box_packing_fraction"), std::string::npos);
+  EXPECT_NE(message_of([&] { packing::validate(o); }).find("ls_box_packing_fraction"), std::string::npos);
 }
 
 TEST(BedProtocol, RelaxationNames) {
-  EXPECT_EQ(bed::parse_relaxation("fire"), bed::Relaxation::fire);
-  EXPECT_EQ(bed::parse_relaxation("damped"), bed::Relaxation::damped);
-  EXPECT_FALSE(bed::parse_relaxation("FIRE").has_value());
-  EXPECT_EQ(bed::name(bed::Relaxation::fire), "fire");
+  EXPECT_EQ(packing::parse_relaxation("fire"), packing::Relaxation::fire);
+  EXPECT_EQ(packing::parse_relaxation("damped"), packing::Relaxation::damped);
+  EXPECT_FALSE(packing::parse_relaxation("FIRE").has_value());
+  EXPECT_EQ(packing::name(packing::Relaxation::fire), "fire");
 }

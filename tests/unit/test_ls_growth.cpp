@@ -1,4 +1,4 @@
-// The kernels of the Lubachevsky–Stillinger packer (include/poresift/bed/ls_growth.hpp): when
+// The kernels of the Lubachevsky–Stillinger packer (include/poresift/packing/ls_growth.hpp): when
 // two growing spheres meet, when a growing sphere meets a wall or leaves its neighbourhood, and
 // what a collision does to the velocities. Closed-form cases, each solvable by hand, plus the
 // invariants of the collision rule (momentum, the normal and tangential parts, energy without
@@ -11,10 +11,11 @@
 #include <stdexcept>
 #include <vector>
 
-#include "poresift/bed/ls_growth.hpp"
+#include "poresift/packing/ls_growth.hpp"
 
 using namespace poresift;
 using namespace poresift::bed;
+using namespace poresift::packing;
 
 namespace {
 

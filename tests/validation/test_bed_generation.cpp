@@ -1,4 +1,4 @@
-// Packed-bed generation end to end (bed/settling.hpp, bed/compression.hpp), on small beds:
+// Packed-bed generation end to end (packing/settling.hpp, packing/compression.hpp), on small beds:
 //  * a settled bed reaches a static state with mean overlap < 0.1 % D and a random-packing phi,
 //    the same bed for 1 and 2 threads, and an interrupted run resumes to a static bed;
 //  * two settling protocols (the recipes settled-w0.2 and settled-w0.2-protocol-b) give the same
@@ -14,9 +14,9 @@
 #include <memory>
 #include <numbers>
 
-#include "poresift/bed/compression.hpp"
-#include "poresift/bed/ls_growth.hpp"
-#include "poresift/bed/settling.hpp"
+#include "poresift/packing/compression.hpp"
+#include "poresift/packing/ls_growth.hpp"
+#include "poresift/packing/settling.hpp"
 #include "poresift/bed/statistics.hpp"
 #include "poresift/io/bed_config.hpp"
 #include "poresift/study/throat_study.hpp"
@@ -25,8 +25,8 @@ using namespace poresift;
 
 namespace {
 
-bed::SettlingOptions small_settling(std::size_t n) {
-  bed::SettlingOptions o = bed::with_particles(bed::SettlingOptions{}, n);
+packing::SettlingOptions small_settling(std::size_t n) {
+  packing::SettlingOptions o = packing::with_particles(packing::SettlingOptions{}, n);
   o.threads = 1;
   return o;
 }
@@ -34,20 +34,20 @@ bed::SettlingOptions small_settling(std::size_t n) {
 // One LS packing of 400 spheres (D = 4 mm, 16 D x 16 D scaled), shared by the compression tests.
 const bed::Bed& ls_packing() {
   static const std::unique_ptr<bed::Bed> packing = [] {
-    const bed::CompressionOptions o = bed::with_particles(bed::CompressionOptions{}, 400);
-    bed::LsOptions ls;
+    const packing::CompressionOptions o = packing::with_particles(packing::CompressionOptions{}, 400);
+    packing::LsOptions ls;
     ls.relative_diameters.assign(o.particles, 1.0);
-    ls.box = bed::box_for_packing_fraction(ls.relative_diameters, {4e-3, o.side_over_D, 0.64, true});
+    ls.box = packing::box_for_packing_fraction(ls.relative_diameters, {4e-3, o.side_over_D, 0.64, true});
     ls.growth_rate = 1e-2;
     ls.seed = 3;
     ls.output_reference_diameter_m = 4e-3;
-    return std::make_unique<bed::Bed>(bed::generate_ls_packing(ls).bed);
+    return std::make_unique<bed::Bed>(packing::generate_ls_packing(ls).bed);
   }();
   return *packing;
 }
 
-bed::CompressionOptions small_compression(double E, double P) {
-  bed::CompressionOptions o = bed::with_particles(bed::CompressionOptions{}, 400);
+packing::CompressionOptions small_compression(double E, double P) {
+  packing::CompressionOptions o = packing::with_particles(packing::CompressionOptions{}, 400);
   o.material.youngs_modulus_pa = E;
   o.pressure_pa = P;
   o.threads = 1;
@@ -57,11 +57,11 @@ bed::CompressionOptions small_compression(double E, double P) {
 }  // namespace
 
 TEST(BedSettlingValidation, SmallBedIsStaticWithTinyOverlaps) {
-  const bed::ProtocolResult r = bed::settle_bed(small_settling(600));
+  const packing::ProtocolResult r = packing::settle_bed(small_settling(600));
   ASSERT_TRUE(r.completed);
   ASSERT_EQ(r.stages.size(), 2u);
   for (const auto& s : r.stages) EXPECT_TRUE(s.final_check.passed) << s.name;
-  const bed::BedSummary& s = r.summary;
+  const packing::BedSummary& s = r.summary;
   EXPECT_EQ(s.n_particles, 600u);
   EXPECT_LT(s.mean_overlap_over_D, 1e-3);  // the paper's bound
   EXPECT_LT(s.max_overlap_over_D, 1e-3);
@@ -89,14 +89,14 @@ TEST(BedSettlingValidation, SameSeedSameStateForOneAndTwoThreads) {
   // stage: the protocol adds only serial, fixed-order work (checks, FIRE) to the engine, whose
   // results do not depend on the thread count. (The whole run is compared on a compressed bed
   // below; with 2 threads on a loaded 2-core machine each step's barriers cost more than the step.)
-  bed::SettlingOptions o = small_settling(600);
+  packing::SettlingOptions o = small_settling(600);
   const auto until = [](std::size_t calls) {
-    return [calls, n = std::size_t{0}](const bed::ProtocolProgress&) mutable { return ++n < calls; };
+    return [calls, n = std::size_t{0}](const packing::ProtocolProgress&) mutable { return ++n < calls; };
   };
   o.threads = 1;
-  const bed::ProtocolResult a = bed::settle_bed(o, until(30));
+  const packing::ProtocolResult a = packing::settle_bed(o, until(30));
   o.threads = 2;
-  const bed::ProtocolResult b = bed::settle_bed(o, until(30));
+  const packing::ProtocolResult b = packing::settle_bed(o, until(30));
   ASSERT_FALSE(a.completed);
   ASSERT_EQ(a.checkpoint.stage_steps, b.checkpoint.stage_steps);
   ASSERT_EQ(a.checkpoint.state.size(), b.checkpoint.state.size());
@@ -105,18 +105,18 @@ TEST(BedSettlingValidation, SameSeedSameStateForOneAndTwoThreads) {
     ASSERT_EQ(a.checkpoint.state.velocity[i], b.checkpoint.state.velocity[i]) << i;
   }
   o.seed = 2;
-  const bed::ProtocolResult c = bed::settle_bed(o, until(30));
+  const packing::ProtocolResult c = packing::settle_bed(o, until(30));
   EXPECT_NE(a.checkpoint.state.position[0], c.checkpoint.state.position[0]);
 }
 
 TEST(BedSettlingValidation, InterruptedRunResumesBitForBit) {
-  bed::SettlingOptions o = small_settling(300);
-  const bed::ProtocolResult whole = bed::settle_bed(o);
+  packing::SettlingOptions o = small_settling(300);
+  const packing::ProtocolResult whole = packing::settle_bed(o);
   ASSERT_TRUE(whole.completed);
   for (const std::size_t stop_at : {40u, 160u}) {  // in the settling stage, in the FIRE stage
     SCOPED_TRACE(stop_at);
     std::size_t calls = 0;
-    const bed::ProtocolResult stopped = bed::settle_bed(o, [&](const bed::ProtocolProgress& p) {
+    const packing::ProtocolResult stopped = packing::settle_bed(o, [&](const packing::ProtocolProgress& p) {
       EXPECT_GE(p.fraction, 0.0);
       EXPECT_LE(p.fraction, 1.0);
       return ++calls < stop_at;
@@ -126,16 +126,16 @@ TEST(BedSettlingValidation, InterruptedRunResumesBitForBit) {
     ASSERT_EQ(stopped.checkpoint.state.size(), 300u);
     EXPECT_EQ(stopped.checkpoint.state.velocity.size(), 300u);
     EXPECT_TRUE(stopped.checkpoint.dynamics.has_value());
-    const bed::ProtocolResult resumed = bed::settle_bed(o, {}, &stopped.checkpoint);
+    const packing::ProtocolResult resumed = packing::settle_bed(o, {}, &stopped.checkpoint);
     ASSERT_TRUE(resumed.completed);
     for (std::size_t i = 0; i < whole.bed.size(); ++i) ASSERT_EQ(resumed.bed.position[i], whole.bed.position[i]) << i;
     EXPECT_EQ(resumed.stages.back().steps, whole.stages.back().steps);
   }
   // A checkpoint of another run is refused.
   std::size_t calls = 0;
-  const bed::ProtocolResult stopped = bed::settle_bed(o, [&](const bed::ProtocolProgress&) { return ++calls < 5; });
+  const packing::ProtocolResult stopped = packing::settle_bed(o, [&](const packing::ProtocolProgress&) { return ++calls < 5; });
   o.seed = 99;
-  EXPECT_THROW(bed::settle_bed(o, {}, &stopped.checkpoint), std::invalid_argument);
+  EXPECT_THROW(packing::settle_bed(o, {}, &stopped.checkpoint), std::invalid_argument);
 }
 
 TEST(BedSettlingValidation, ThroatStatisticsDoNotDependOnTheProtocol) {
@@ -153,23 +153,23 @@ TEST(BedSettlingValidation, ThroatStatisticsDoNotDependOnTheProtocol) {
     c.settling.threads = 1;
     return c.settling;
   };
-  const bed::SettlingOptions a = load("settled-w0.2.toml");
-  const bed::SettlingOptions b = load("settled-w0.2-protocol-b.toml");
+  const packing::SettlingOptions a = load("settled-w0.2.toml");
+  const packing::SettlingOptions b = load("settled-w0.2-protocol-b.toml");
   ASSERT_EQ(a.stages.size(), 2u);
   ASSERT_EQ(b.stages.size(), 2u);
   ASSERT_NE(a.stages[0].normal_stiffness_n_m, b.stages[0].normal_stiffness_n_m);
   ASSERT_NE(a.stages[1].normal_stiffness_n_m, b.stages[1].normal_stiffness_n_m);
-  bed::SettlingOptions a2 = a;
+  packing::SettlingOptions a2 = a;
   a2.seed = 2;
-  bed::SettlingOptions c = a;
+  packing::SettlingOptions c = a;
   c.material.friction = 0.3;
 
   struct Outcome {
-    bed::BedSummary summary;
+    packing::BedSummary summary;
     study::ThroatStudy throats;
   };
-  const auto make = [](const bed::SettlingOptions& o) {
-    const bed::ProtocolResult r = bed::settle_bed(o);
+  const auto make = [](const packing::SettlingOptions& o) {
+    const packing::ProtocolResult r = packing::settle_bed(o);
     EXPECT_TRUE(r.completed);
     return Outcome{r.summary, study::run_throat_study(r.bed)};
   };
@@ -209,9 +209,9 @@ TEST(BedSettlingValidation, ThroatStatisticsDoNotDependOnTheProtocol) {
 }
 
 TEST(BedCompressionValidation, StressFromContactsMatchesTheServo) {
-  const bed::CompressionResult r = bed::compress_bed(small_compression(1e9, 1e3), {}, nullptr, &ls_packing());
+  const packing::CompressionResult r = packing::compress_bed(small_compression(1e9, 1e3), {}, nullptr, &ls_packing());
   ASSERT_TRUE(r.protocol.completed);
-  const bed::BedSummary& s = r.protocol.summary;
+  const packing::BedSummary& s = r.protocol.summary;
   EXPECT_TRUE(r.protocol.stages.back().final_check.passed);
   EXPECT_NEAR(s.wall_pressure_pa, 1e3, 1e3 * 1e-3);  // the servo's own tolerance
   // Love-Weber sigma_zz over the volume between the walls: within a few per cent of P (the wall
@@ -228,7 +228,7 @@ TEST(BedCompressionValidation, MeanOverlapFollowsTheForceBalanceEstimate) {
   // <f> = pi D^2 p / (z phi) with p = tr(sigma)/3, and Hertz: the mean overlap is that of the mean
   // force up to <f^(2/3)> / <f>^(2/3) < 1 (Jensen; ~0.9 for the exponential tail of granular
   // force networks).
-  const bed::CompressionResult r = bed::compress_bed(small_compression(1e9, 1e3), {}, nullptr, &ls_packing());
+  const packing::CompressionResult r = packing::compress_bed(small_compression(1e9, 1e3), {}, nullptr, &ls_packing());
   const double mean = r.protocol.summary.mean_overlap_over_D;
   EXPECT_GT(mean, 0.7 * r.force_balance_overlap_trace_over_D);
   EXPECT_LT(mean, 1.02 * r.force_balance_overlap_trace_over_D);
@@ -236,18 +236,18 @@ TEST(BedCompressionValidation, MeanOverlapFollowsTheForceBalanceEstimate) {
   EXPECT_LT(mean, r.force_balance_overlap_over_D);
   EXPECT_LT(mean, 0.0065 / 20.0);
   // E/P alone sets delta/D, as (P/E)^(2/3): 8 x the pressure, 4 x the overlap.
-  const bed::CompressionResult r8 = bed::compress_bed(small_compression(1e9, 8e3), {}, nullptr, &ls_packing());
+  const packing::CompressionResult r8 = packing::compress_bed(small_compression(1e9, 8e3), {}, nullptr, &ls_packing());
   EXPECT_NEAR(r8.protocol.summary.mean_overlap_over_D / mean, 4.0, 0.2);
-  const bed::CompressionResult same = bed::compress_bed(small_compression(8e9, 8e3), {}, nullptr, &ls_packing());
+  const packing::CompressionResult same = packing::compress_bed(small_compression(8e9, 8e3), {}, nullptr, &ls_packing());
   EXPECT_NEAR(same.protocol.summary.mean_overlap_over_D / mean, 1.0, 0.03);
 }
 
 TEST(BedCompressionValidation, FireReachesTheDampedState) {
-  bed::CompressionOptions o = small_compression(1e9, 1e3);
-  const bed::CompressionResult fire = bed::compress_bed(o, {}, nullptr, &ls_packing());
-  o.relaxation = bed::Relaxation::damped;
+  packing::CompressionOptions o = small_compression(1e9, 1e3);
+  const packing::CompressionResult fire = packing::compress_bed(o, {}, nullptr, &ls_packing());
+  o.relaxation = packing::Relaxation::damped;
   o.material.restitution = 0.3;  // the paper's 0.8 rings for ~1e5 steps; the static state is the same
-  const bed::CompressionResult damped = bed::compress_bed(o, {}, nullptr, &ls_packing());
+  const packing::CompressionResult damped = packing::compress_bed(o, {}, nullptr, &ls_packing());
   ASSERT_TRUE(damped.protocol.completed);
   const auto& a = fire.protocol.summary;
   const auto& b = damped.protocol.summary;
@@ -259,28 +259,28 @@ TEST(BedCompressionValidation, FireReachesTheDampedState) {
 
 TEST(BedCompressionValidation, SameBedForOneAndTwoThreads) {
   // 600 spheres (>= 512: the engine runs parallel), the whole compression (LS growth is serial).
-  bed::CompressionOptions o = bed::with_particles(bed::CompressionOptions{}, 600);
-  bed::LsOptions ls;
+  packing::CompressionOptions o = packing::with_particles(packing::CompressionOptions{}, 600);
+  packing::LsOptions ls;
   ls.relative_diameters.assign(o.particles, 1.0);
-  ls.box = bed::box_for_packing_fraction(ls.relative_diameters, {4e-3, o.side_over_D, 0.64, true});
+  ls.box = packing::box_for_packing_fraction(ls.relative_diameters, {4e-3, o.side_over_D, 0.64, true});
   ls.growth_rate = 3e-2;  // faster, jams a little lower (~0.63): immaterial here
   ls.seed = 5;
   ls.output_reference_diameter_m = 4e-3;
-  const bed::Bed packing = bed::generate_ls_packing(ls).bed;
+  const bed::Bed packing = packing::generate_ls_packing(ls).bed;
   o.threads = 1;
-  const bed::CompressionResult a = bed::compress_bed(o, {}, nullptr, &packing);
+  const packing::CompressionResult a = packing::compress_bed(o, {}, nullptr, &packing);
   o.threads = 2;
-  const bed::CompressionResult b = bed::compress_bed(o, {}, nullptr, &packing);
+  const packing::CompressionResult b = packing::compress_bed(o, {}, nullptr, &packing);
   ASSERT_TRUE(a.protocol.completed && b.protocol.completed);
   for (std::size_t i = 0; i < a.protocol.bed.size(); ++i) ASSERT_EQ(a.protocol.bed.position[i], b.protocol.bed.position[i]) << i;
   EXPECT_EQ(a.protocol.summary.stress_pa, b.protocol.summary.stress_pa);
 }
 
 TEST(BedCompressionValidation, TargetMeanOverlapIsFound) {
-  bed::CompressionOptions o = small_compression(1e9, 0.0);
+  packing::CompressionOptions o = small_compression(1e9, 0.0);
   o.target_mean_overlap = 2e-3;
   o.overlap_tolerance = 0.01;
-  const bed::CompressionResult r = bed::compress_bed(o, {}, nullptr, &ls_packing());
+  const packing::CompressionResult r = packing::compress_bed(o, {}, nullptr, &ls_packing());
   ASSERT_TRUE(r.protocol.completed);
   EXPECT_NEAR(r.protocol.summary.mean_overlap_over_D, 2e-3, 2e-5);
   EXPECT_GE(r.overlap_iterations, 1u);

@@ -19,10 +19,11 @@
 #include <vector>
 
 #include "poresift/bed/cell_list.hpp"
-#include "poresift/bed/ls_growth.hpp"
+#include "poresift/packing/ls_growth.hpp"
 
 using namespace poresift;
 using namespace poresift::bed;
+using namespace poresift::packing;
 
 namespace {
 

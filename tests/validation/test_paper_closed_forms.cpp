@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "poresift/contact/hertz_thresholds.hpp"
 #include "poresift/geometry/thresholds.hpp"
 #include "poresift/study/paper_closed_forms.hpp"
 

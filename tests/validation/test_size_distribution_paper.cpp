@@ -28,11 +28,12 @@
 #include <vector>
 
 #include "poresift/bed/contacts.hpp"
-#include "poresift/bed/lattice_release.hpp"
+#include "poresift/packing/lattice_release.hpp"
 #include "poresift/bed/size_distribution.hpp"
 
 using namespace poresift;
 using namespace poresift::bed;
+using namespace poresift::packing;
 
 namespace {
 

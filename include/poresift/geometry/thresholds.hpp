@@ -5,10 +5,12 @@
 //
 // Every closed form here has a twin computed from the general triad (geometry/triad.hpp); the
 // tests hold the two to round-off, and both to the numbers the paper prints.
+//
+// Pure geometry: the thresholds under a pair force (Hertz overlaps, then these closed forms) are
+// in contact/hertz_thresholds.hpp, a layer above, so that geometry does not depend on contact.
 #include <array>
 #include <string_view>
 
-#include "poresift/contact/hertz.hpp"
 #include "poresift/geometry/triad.hpp"
 
 namespace poresift::thresholds {
@@ -57,17 +59,6 @@ double rt_of_overlap(double overlap_over_D) noexcept;
 // rt_target < R_t0 (a gap is needed); the sealing overlap for rt_target = +inf.
 double overlap_for_rt(double rt_target) noexcept;
 
-// Identical spheres of one material pressed by a pair force F. The overlap is Hertz's (Eq. 8)
-// with E* from Eq. 9 for two spheres, E / (2 (1 - nu^2)), and r* = D/4 (docs/conventions.md).
-double overlap_over_D_from_force(double force_n, const contact::ElasticMaterial& material,
-                                 double diameter_m) noexcept;
-double force_from_overlap_over_D(double overlap_over_D, const contact::ElasticMaterial& material,
-                                 double diameter_m) noexcept;
-double rt_of_force(double force_n, const contact::ElasticMaterial& material, double diameter_m) noexcept;
-// The pair force at which R_t reaches rt_target (which force limit keeps R_t below it).
-// NaN for rt_target < R_t0 (no compressive force widens the throat).
-double force_for_rt(double rt_target, const contact::ElasticMaterial& material, double diameter_m) noexcept;
-
 // Any triad given by its radii and pair overlaps (m): overlap12 between spheres 1 and 2, etc.;
 // a negative overlap is a gap. R_t is measured against reference_diameter_m.
 struct TriadOverlaps {
@@ -79,9 +70,4 @@ struct TriadOverlaps {
 PlanarThroat triad_throat(const TriadOverlaps& triad) noexcept;
 // R_t = D_ref / (2 rho); +inf when sealed, NaN when degenerate.
 double rt_of_triad(const TriadOverlaps& triad, double reference_diameter_m) noexcept;
-// The pair overlaps of three spheres of one material pressed together by the same pair force,
-// each from Hertz with its own r*.
-TriadOverlaps hertz_triad(const std::array<double, 3>& radii_m, double force_n,
-                          const contact::ElasticMaterial& material) noexcept;
-
 }  // namespace poresift::thresholds

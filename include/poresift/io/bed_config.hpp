@@ -1,6 +1,6 @@
 #pragma once
 // A packed-bed recipe as a TOML file (`poresift bed --config FILE`), parsed at the boundary into
-// the typed options of bed::settle_bed (settling.hpp) or bed::compress_bed (compression.hpp).
+// the typed options of packing::settle_bed (settling.hpp) or packing::compress_bed (compression.hpp).
 // Every key is optional unless marked (required); any other key is refused (most likely a
 // typo). Errors are io::InputError with the file and the line of the offending key, the key in
 // dotted form ("settling.stage[1].stiffness") and what is allowed. SI units, lengths of the box
@@ -83,8 +83,8 @@
 #include <filesystem>
 #include <string_view>
 
-#include "poresift/bed/compression.hpp"
-#include "poresift/bed/settling.hpp"
+#include "poresift/packing/compression.hpp"
+#include "poresift/packing/settling.hpp"
 #include "poresift/io/input_error.hpp"
 
 namespace poresift::io {
@@ -100,8 +100,8 @@ struct BedConfig {
   std::filesystem::path source;
   BedProtocol protocol = BedProtocol::settling;
   // Only the protocol's own options are filled; particles and seed are in both.
-  bed::SettlingOptions settling;
-  bed::CompressionOptions compression;
+  packing::SettlingOptions settling;
+  packing::CompressionOptions compression;
   std::filesystem::path packing;  // compression: a packing to compress (empty: grow one)
   BedOutput output;
 

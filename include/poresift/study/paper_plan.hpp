@@ -108,7 +108,7 @@ struct PaperPlan {
 // pair contacts), coordination, wall_pressure, stress_zz (Pa), pressure (applied, Pa),
 // full_passage_R, R_at_Pp_0999, freq_LLL, freq_SLL, freq_SSL, freq_SSS, n_particles,
 // force_balance_overlap, force_balance_overlap_trace (compressed beds: the estimates of
-// bed/compression.hpp with the wall's P and with the measured mean stress tr(sigma)/3), and with an
+// packing/compression.hpp with the wall's P and with the measured mean stress tr(sigma)/3), and with an
 // argument: Pp(R), overlap_fraction_above(delta/D), Pp_maxdiff(OTHER BED CASE) (the largest
 // |P_p - P_p'| over R in [2, 16]).
 // A fines case: trapped_fraction, passed_fraction, mean_depth (D below the free surface),

@@ -1,4 +1,4 @@
-#include "poresift/bed/compression.hpp"
+#include "poresift/packing/compression.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -11,12 +11,12 @@
 #include <string>
 
 #include "poresift/bed/contacts.hpp"
-#include "poresift/bed/ls_growth.hpp"
+#include "poresift/packing/ls_growth.hpp"
 #include "poresift/contact/hertz.hpp"
 #include "poresift/dem/timestep.hpp"
 #include "stage_runner.hpp"
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 namespace {
 
@@ -99,7 +99,7 @@ double compression_time_step(const CompressionOptions& o, double d_min, double m
 }
 
 double mean_pair_overlap_over_D(const dem::Simulation& sim, double D, std::vector<double>* all = nullptr) {
-  const Bed b = simulation_bed(sim, {}, D, false);
+  const bed::Bed b = simulation_bed(sim, {}, D, false);
   const auto contacts = find_contacts(b, 0.0);
   double sum = 0.0;
   std::size_t n = 0;
@@ -122,9 +122,9 @@ std::string stage_name(double pressure_pa, std::size_t iteration, bool target) {
 
 }  // namespace
 
-SizeDistribution CompressionOptions::monodisperse_4mm() {
-  SizeDistribution d;
-  d.kind = SizeDistributionKind::monodisperse;
+bed::SizeDistribution CompressionOptions::monodisperse_4mm() {
+  bed::SizeDistribution d;
+  d.kind = bed::SizeDistributionKind::monodisperse;
   d.diameter_m = 4e-3;
   return d;
 }
@@ -172,7 +172,7 @@ CompressionOptions with_particles(const CompressionOptions& o, std::size_t n) {
 }
 
 CompressionResult compress_bed(const CompressionOptions& o, const ProgressCallback& progress,
-                               const ProtocolCheckpoint* resume, const Bed* packing_in) {
+                               const ProtocolCheckpoint* resume, const bed::Bed* packing_in) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   validate(o);
@@ -188,12 +188,12 @@ CompressionResult compress_bed(const CompressionOptions& o, const ProgressCallba
   const auto finish_time = [&] { pr.wall_time_s = std::chrono::duration<double>(clock::now() - t0).count(); };
 
   // 1. The packing.
-  Bed packing;
+  bed::Bed packing;
   if (packing_in != nullptr) {
     packing = *packing_in;
   } else if (!resume_dem) {
     std::mt19937_64 rng(o.seed);
-    const BedDiameters d = draw_diameters(o.distribution, o.particles, rng);
+    const bed::BedDiameters d = draw_diameters(o.distribution, o.particles, rng);
     LsOptions ls;
     ls.relative_diameters.resize(d.diameter_m.size());
     for (std::size_t i = 0; i < d.diameter_m.size(); ++i) ls.relative_diameters[i] = d.diameter_m[i] / D;
@@ -240,11 +240,11 @@ CompressionResult compress_bed(const CompressionOptions& o, const ProgressCallba
   }
 
   // 2. The DEM bed: floor at the packing's lo.z, servo wall at its hi.z, pre-compressed.
-  const Box& pbox = resume_dem ? resume->state.box : packing.box;
+  const bed::Box& pbox = resume_dem ? resume->state.box : packing.box;
   if (!(pbox.periodic[0] && pbox.periodic[1]) || pbox.periodic[2]) refuse("the packing must be periodic in x and y, bounded in z");
   const double floor_z = pbox.lo.z;
   const double area = pbox.length(0) * pbox.length(1);
-  const Bed& source = resume_dem ? resume->state : packing;
+  const bed::Bed& source = resume_dem ? resume->state : packing;
   double d_min = std::numeric_limits<double>::infinity(), solid = 0.0;
   for (double r : source.radius) {
     d_min = std::min(d_min, 2.0 * r);
@@ -301,7 +301,7 @@ CompressionResult compress_bed(const CompressionOptions& o, const ProgressCallba
   config.skin_m = o.skin_over_D * D;
   config.max_time_step_fraction = std::numeric_limits<double>::infinity();
   config.threads = o.threads;
-  Box box = pbox;
+  bed::Box box = pbox;
   box.hi.z = floor_z + height0;
   dem::Simulation sim(particles, std::vector<contact::Material>{o.material}, walls, box, config);
   std::vector<Vec3> check_reference;
@@ -406,4 +406,4 @@ CompressionResult compress_bed(const CompressionOptions& o, const ProgressCallba
   return result;
 }
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

@@ -1,4 +1,4 @@
-#include "poresift/bed/settling.hpp"
+#include "poresift/packing/settling.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -9,11 +9,11 @@
 #include <stdexcept>
 #include <string>
 
-#include "poresift/bed/lattice_release.hpp"
+#include "poresift/packing/lattice_release.hpp"
 #include "poresift/dem/timestep.hpp"
 #include "stage_runner.hpp"
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 namespace {
 
@@ -115,7 +115,7 @@ ProtocolResult settle_bed(const SettlingOptions& o, const ProgressCallback& prog
   const auto t0 = clock::now();
   validate(o);
   std::mt19937_64 rng(o.seed);
-  const BedDiameters diameters = draw_diameters(o.distribution, o.particles, rng);
+  const bed::BedDiameters diameters = draw_diameters(o.distribution, o.particles, rng);
   const double D = diameters.reference_diameter_m;
   LatticeRelease release;
   release.side_x_m = o.side_x_over_D * D;
@@ -132,7 +132,7 @@ ProtocolResult settle_bed(const SettlingOptions& o, const ProgressCallback& prog
     particles.add(lattice.bed.position[i], r, dem::sphere_mass(r, o.material.density_kg_m3), 0);
   }
   const std::vector<std::int32_t>& type = lattice.bed.type;
-  Box box = lattice.bed.box;
+  bed::Box box = lattice.bed.box;
   const std::vector<dem::Wall> walls{dem::fixed_wall(2, true, 0.0, 0)};
 
   ProtocolResult result;
@@ -228,4 +228,4 @@ ProtocolResult settle_bed(const SettlingOptions& o, const ProgressCallback& prog
   return result;
 }
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

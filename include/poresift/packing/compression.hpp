@@ -39,19 +39,19 @@
 #include <optional>
 
 #include "poresift/bed/bed.hpp"
-#include "poresift/bed/equilibrium.hpp"
-#include "poresift/bed/fire.hpp"
-#include "poresift/bed/protocol.hpp"
+#include "poresift/packing/equilibrium.hpp"
+#include "poresift/packing/fire.hpp"
+#include "poresift/packing/protocol.hpp"
 #include "poresift/bed/size_distribution.hpp"
 #include "poresift/contact/material.hpp"
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 struct CompressionOptions {
   // The packing (step 1): particles spheres of the distribution (monodisperse D = 4 mm in the
   // paper), side_over_D x side_over_D periodic, walls in z at the height where the spheres fill
   // the box at ls_box_packing_fraction, grown at ls_growth_rate until jammed.
-  SizeDistribution distribution = monodisperse_4mm();
+  bed::SizeDistribution distribution = monodisperse_4mm();
   std::size_t particles = 10000;
   double side_over_D = 16.0;
   double ls_growth_rate = 1e-2;
@@ -79,7 +79,7 @@ struct CompressionOptions {
   std::size_t report_every_steps = 100;
 
   static StaticCriteria default_criteria();
-  static SizeDistribution monodisperse_4mm();
+  static bed::SizeDistribution monodisperse_4mm();
 };
 
 // The force-balance estimates (see the file comment).
@@ -104,10 +104,10 @@ struct CompressionResult {
   double force_balance_overlap_over_D = 0.0;  // the estimate at the bed's own z, phi and P
   double force_balance_overlap_trace_over_D = 0.0;  // the same with p = tr(sigma)/3 measured
   std::vector<double> overlaps_over_D;  // every pair contact's delta / D (the distribution)
-  Bed packing;  // the LS packing before compression (when grown by this call), to reuse
+  bed::Bed packing;  // the LS packing before compression (when grown by this call), to reuse
 };
 CompressionResult compress_bed(const CompressionOptions& options, const ProgressCallback& progress = {},
-                               const ProtocolCheckpoint* resume = nullptr, const Bed* packing = nullptr);
+                               const ProtocolCheckpoint* resume = nullptr, const bed::Bed* packing = nullptr);
 
 std::string describe(const CompressionOptions& options);
 
@@ -117,4 +117,4 @@ void validate(const CompressionOptions& options);
 // The same bed with n particles: side_over_D scales by (n / particles)^(1/3) (same aspect ratio).
 CompressionOptions with_particles(const CompressionOptions& options, std::size_t n);
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

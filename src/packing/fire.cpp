@@ -1,9 +1,9 @@
-#include "poresift/bed/fire.hpp"
+#include "poresift/packing/fire.hpp"
 
 #include <cmath>
 
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 namespace {
 
@@ -48,4 +48,4 @@ double fire_update(dem::Simulation& sim, const FireOptions& options, FireState& 
   return fire_mix(k.velocity_m_s, k.force_n, k.angular_velocity_rad_s, k.torque_n_m, options, state);
 }
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

@@ -1,4 +1,4 @@
-#include "poresift/bed/equilibrium.hpp"
+#include "poresift/packing/equilibrium.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include "poresift/contact/hertz.hpp"
 #include "poresift/contact/material.hpp"
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 namespace {
 
@@ -156,4 +156,4 @@ StaticCheck check_static(const dem::Simulation& sim, const StaticCriteria& c, do
   return s;
 }
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

@@ -1,19 +1,19 @@
 #pragma once
 // One stage of a bed protocol: step a dem::Simulation until its state is static, with FIRE or
 // with the contact law's own damping, reporting progress and stopping when asked. Private to
-// src/bed (settling.cpp, compression.cpp).
+// src/packing (settling.cpp, compression.cpp).
 #include <chrono>
 #include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "poresift/bed/equilibrium.hpp"
-#include "poresift/bed/fire.hpp"
-#include "poresift/bed/protocol.hpp"
+#include "poresift/packing/equilibrium.hpp"
+#include "poresift/packing/fire.hpp"
+#include "poresift/packing/protocol.hpp"
 #include "poresift/dem/simulation.hpp"
 
-namespace poresift::bed::detail {
+namespace poresift::packing::detail {
 
 enum class EnergyReference { lifting, elastic };
 
@@ -58,6 +58,6 @@ StageOutcome run_stage(dem::Simulation& sim, const StageSpec& spec, std::size_t 
 
 // The particles with the positions and velocities of a checkpoint's bed (every other array
 // taken as it is).
-dem::Particles particles_with_state(const dem::Particles& particles, const Bed& state);
+dem::Particles particles_with_state(const dem::Particles& particles, const bed::Bed& state);
 
-}  // namespace poresift::bed::detail
+}  // namespace poresift::packing::detail

@@ -26,13 +26,13 @@
 #include <vector>
 
 #include "poresift/bed/bed.hpp"
-#include "poresift/bed/equilibrium.hpp"
-#include "poresift/bed/fire.hpp"
-#include "poresift/bed/ls_growth.hpp"
+#include "poresift/packing/equilibrium.hpp"
+#include "poresift/packing/fire.hpp"
+#include "poresift/packing/ls_growth.hpp"
 #include "poresift/dem/simulation.hpp"
 #include "poresift/dem/walls.hpp"
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 // How a stage gets rid of its kinetic energy.
 enum class Relaxation {
@@ -68,7 +68,7 @@ struct ProtocolCheckpoint {
   std::size_t stage_steps = 0;  // steps done in it
   // The particles (centres, radii, velocities, angular velocities; ids are indices) and the box.
   // Empty while a packing is still being grown (compression, `packing` below).
-  Bed state;
+  bed::Bed state;
   std::vector<dem::Wall> walls;  // positions, velocities, servo targets
   std::optional<dem::DynamicState> dynamics;  // forces, tangential springs, walls, step count
   std::vector<Vec3> check_reference;  // positions at the stage's last static check (may be empty)
@@ -129,7 +129,7 @@ struct StageReport {
 struct ProtocolResult {
   bool completed = false;         // false: stopped by the callback; see checkpoint
   ProtocolCheckpoint checkpoint;  // when stopped
-  Bed bed;                        // the frozen bed (completed): centres, radii, no velocities
+  bed::Bed bed;                        // the frozen bed (completed): centres, radii, no velocities
   BedSummary summary;
   std::vector<StageReport> stages;  // of this call (a resumed run reports the stages it ran)
   std::string protocol;             // the stages in words
@@ -138,7 +138,7 @@ struct ProtocolResult {
 
 // The particles of a simulation as a bed (id = index, type as given per particle), velocities
 // included when with_velocities.
-Bed simulation_bed(const dem::Simulation& sim, const std::vector<std::int32_t>& type, double reference_diameter_m,
+bed::Bed simulation_bed(const dem::Simulation& sim, const std::vector<std::int32_t>& type, double reference_diameter_m,
                    bool with_velocities);
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

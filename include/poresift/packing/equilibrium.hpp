@@ -36,7 +36,7 @@
 #include "poresift/dem/simulation.hpp"
 #include "poresift/geometry/vec3.hpp"
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 struct EquilibriumMeasures {
   double kinetic_energy_j = 0.0;       // all moving particles
@@ -104,4 +104,4 @@ StaticCheck check_static(const dem::Simulation& sim, const StaticCriteria& crite
                          double reference_diameter_m, const std::vector<Vec3>& previous, double wall_pressure_pa,
                          double target_pressure_pa);
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

@@ -52,7 +52,7 @@
 #include "poresift/bed/bed.hpp"
 #include "poresift/geometry/vec3.hpp"
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 // ---- kernels: pure functions of the state of one pair or one sphere and a wall ----
 
@@ -129,7 +129,7 @@ struct LsOptions {
   // The box in metres. A periodic axis must be at least 3 (d_max + 2 neighbour_skin) D long at
   // the packing fraction 1 (or the target), the cell grid's minimum: about 4.5 jammed diameters
   // for equal spheres (some 100 spheres in a periodic cube). A bounded axis has walls at lo, hi.
-  Box box;
+  bed::Box box;
   // D_i / D for every sphere (N = size()), all > 0. D, the reference diameter, is what the
   // result's Bed reports as reference_diameter_m; for the paper's polydisperse beds, pass
   // diameters in [1 - w, 1 + w] so that D is the midpoint.
@@ -199,7 +199,7 @@ struct LsState {
 };
 
 struct LsResult {
-  Bed bed;  // centres wrapped on periodic axes, radii in metres, reference_diameter_m = D
+  bed::Bed bed;  // centres wrapped on periodic axes, radii in metres, reference_diameter_m = D
   double packing_fraction = 0.0;
   double reduced_pressure = 0.0;  // of the last window
   std::uint64_t events = 0;       // over the whole run, resumed parts included
@@ -226,7 +226,7 @@ class LsPacker {
   LsResult run(const LsProgressCallback& progress = {});
 
   LsState state() const;
-  Bed bed() const;
+  bed::Bed bed() const;
   double packing_fraction() const noexcept;
 
  private:
@@ -247,6 +247,6 @@ struct LsBoxRequest {
   double packing_fraction = 0.64;
   bool walls_in_z = true;
 };
-Box box_for_packing_fraction(std::span<const double> relative_diameters, const LsBoxRequest& request);
+bed::Box box_for_packing_fraction(std::span<const double> relative_diameters, const LsBoxRequest& request);
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

@@ -1,4 +1,4 @@
-#include "poresift/bed/protocol.hpp"
+#include "poresift/packing/protocol.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include "poresift/bed/statistics.hpp"
 #include "stage_runner.hpp"
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 std::string_view name(Relaxation relaxation) noexcept {
   return relaxation == Relaxation::fire ? "fire" : "damped";
@@ -20,10 +20,10 @@ std::optional<Relaxation> parse_relaxation(std::string_view text) noexcept {
   return std::nullopt;
 }
 
-Bed simulation_bed(const dem::Simulation& sim, const std::vector<std::int32_t>& type, double reference_diameter_m,
+bed::Bed simulation_bed(const dem::Simulation& sim, const std::vector<std::int32_t>& type, double reference_diameter_m,
                    bool with_velocities) {
   const auto& p = sim.particles();
-  Bed b;
+  bed::Bed b;
   b.box = sim.box();
   b.reference_diameter_m = reference_diameter_m;
   b.reserve(p.size());
@@ -38,8 +38,8 @@ Bed simulation_bed(const dem::Simulation& sim, const std::vector<std::int32_t>& 
   for (int a = 0; a < 3; ++a) {
     if (b.box.periodic[static_cast<std::size_t>(a)]) continue;
     for (const Vec3& x : b.position) {
-      coordinate(b.box.lo, a) = std::min(coordinate(b.box.lo, a), coordinate(x, a));
-      coordinate(b.box.hi, a) = std::max(coordinate(b.box.hi, a), coordinate(x, a));
+      bed::coordinate(b.box.lo, a) = std::min(bed::coordinate(b.box.lo, a), bed::coordinate(x, a));
+      bed::coordinate(b.box.hi, a) = std::max(bed::coordinate(b.box.hi, a), bed::coordinate(x, a));
     }
   }
   return b;
@@ -47,7 +47,7 @@ Bed simulation_bed(const dem::Simulation& sim, const std::vector<std::int32_t>& 
 
 BedSummary summarize_bed(const dem::Simulation& sim, double D, double floor_z_m, std::optional<std::size_t> top_wall) {
   BedSummary s;
-  const Bed bed = simulation_bed(sim, {}, D, false);
+  const bed::Bed bed = simulation_bed(sim, {}, D, false);
   s.n_particles = bed.size();
   s.reference_diameter_m = D;
   const double sphere_top = bed_top(bed), sphere_bottom = bed_bottom(bed);
@@ -58,11 +58,11 @@ BedSummary summarize_bed(const dem::Simulation& sim, double D, double floor_z_m,
   if (s.bulk_z_hi_m > s.bulk_z_lo_m) s.packing_fraction = packing_fraction(bed, s.bulk_z_lo_m, s.bulk_z_hi_m);
   else s.packing_fraction = std::numeric_limits<double>::quiet_NaN();
 
-  std::vector<Contact> contacts = find_contacts(bed, 0.0);
-  std::erase_if(contacts, [](const Contact& c) { return !(c.overlap_m > 0.0); });
+  std::vector<bed::Contact> contacts = find_contacts(bed, 0.0);
+  std::erase_if(contacts, [](const bed::Contact& c) { return !(c.overlap_m > 0.0); });
   s.contacts = contacts.size();
   double sum = 0.0;
-  for (const Contact& c : contacts) {
+  for (const bed::Contact& c : contacts) {
     sum += c.overlap_m / D;
     s.max_overlap_over_D = std::max(s.max_overlap_over_D, c.overlap_m / D);
   }
@@ -81,4 +81,4 @@ BedSummary summarize_bed(const dem::Simulation& sim, double D, double floor_z_m,
   return s;
 }
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

@@ -47,13 +47,13 @@
 #include <cstdint>
 #include <vector>
 
-#include "poresift/bed/equilibrium.hpp"
-#include "poresift/bed/fire.hpp"
-#include "poresift/bed/protocol.hpp"
+#include "poresift/packing/equilibrium.hpp"
+#include "poresift/packing/fire.hpp"
+#include "poresift/packing/protocol.hpp"
 #include "poresift/bed/size_distribution.hpp"
 #include "poresift/contact/material.hpp"
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 struct SettlingStage {
   double normal_stiffness_n_m = 1e4;  // linear k_n (k_t = 2/7 k_n)
@@ -63,7 +63,7 @@ struct SettlingStage {
 };
 
 struct SettlingOptions {
-  SizeDistribution distribution;  // D and the sizes (the paper's uniform-by-volume, bidisperse, ...)
+  bed::SizeDistribution distribution;  // D and the sizes (the paper's uniform-by-volume, bidisperse, ...)
   std::size_t particles = 15000;
   double side_x_over_D = 20.0;  // the periodic box, in units of D
   double side_y_over_D = 20.0;
@@ -104,4 +104,4 @@ std::string describe(const SettlingOptions& options);
 // two smallest spheres of the distribution at the material's density.
 double settling_time_step(const SettlingOptions& options, const SettlingStage& stage);
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

@@ -23,7 +23,7 @@
 #include "poresift/dem/simulation.hpp"
 #include "poresift/geometry/vec3.hpp"
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 struct FireOptions {
   double alpha_start = 0.1;   // Bitzek et al.'s value
@@ -47,4 +47,4 @@ double fire_mix(std::span<Vec3> v, std::span<const Vec3> f, std::span<Vec3> w, s
 // One FIRE update of sim's velocities after a step (the forces of that step's evaluation).
 double fire_update(dem::Simulation& sim, const FireOptions& options, FireState& state);
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

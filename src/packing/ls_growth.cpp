@@ -1,4 +1,4 @@
-#include "poresift/bed/ls_growth.hpp"
+#include "poresift/packing/ls_growth.hpp"
 
 #include <algorithm>
 #include <array>
@@ -13,7 +13,7 @@
 #include <string>
 #include <utility>
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 // ---- kernels ----
 
@@ -250,13 +250,13 @@ struct LsPacker::Engine {
       throw std::invalid_argument("LsOptions.output_reference_diameter_m must be >= 0 (0: keep the box)");
     const Vec3 box_length = o.box.length();
     for (int axis = 0; axis < 3; ++axis)
-      if (!(coordinate(box_length, axis) > 0.0) || !std::isfinite(coordinate(box_length, axis)))
+      if (!(bed::coordinate(box_length, axis) > 0.0) || !std::isfinite(bed::coordinate(box_length, axis)))
         throw std::invalid_argument("LsOptions.box: every axis needs hi > lo");
 
     length_unit_m = std::cbrt(o.box.volume() / static_cast<double>(n));
     for (int axis = 0; axis < 3; ++axis) {
       const auto a = static_cast<std::size_t>(axis);
-      length[a] = coordinate(box_length, axis) / length_unit_m;
+      length[a] = bed::coordinate(box_length, axis) / length_unit_m;
       half_length[a] = 0.5 * length[a];
       periodic[a] = o.box.periodic[a];
     }
@@ -339,7 +339,7 @@ struct LsPacker::Engine {
   std::array<int, 3> cell_of(const Vec3& p) const noexcept {
     std::array<int, 3> c{};
     for (std::size_t a = 0; a < 3; ++a)
-      c[a] = std::clamp(static_cast<int>(std::floor(coordinate(p, static_cast<int>(a)) / cell_width[a])), 0,
+      c[a] = std::clamp(static_cast<int>(std::floor(bed::coordinate(p, static_cast<int>(a)) / cell_width[a])), 0,
                         cells[a] - 1);
     return c;
   }
@@ -426,7 +426,7 @@ struct LsPacker::Engine {
   void wrap(Vec3& p) const noexcept {
     for (std::size_t a = 0; a < 3; ++a) {
       if (!periodic[a]) continue;
-      double& x = coordinate(p, static_cast<int>(a));
+      double& x = bed::coordinate(p, static_cast<int>(a));
       x -= length[a] * std::floor(x / length[a]);
       if (x >= length[a]) x -= length[a];  // a tiny negative x rounds up to exactly length
     }
@@ -454,7 +454,7 @@ struct LsPacker::Engine {
     }
     std::vector<std::vector<std::size_t>> placed(grid_cells);
     auto grid_coordinate = [&](const Vec3& p, std::size_t a) {
-      return std::clamp(static_cast<int>(std::floor(coordinate(p, static_cast<int>(a)) / grid_width[a])), 0,
+      return std::clamp(static_cast<int>(std::floor(bed::coordinate(p, static_cast<int>(a)) / grid_width[a])), 0,
                         grid[a] - 1);
     };
     auto grid_flat = [&](int x, int y, int z) {
@@ -472,12 +472,12 @@ struct LsPacker::Engine {
         for (std::size_t a = 0; a < 3; ++a) {
           const double u = unit(rng);
           if (periodic[a]) {
-            coordinate(p, static_cast<int>(a)) = u * length[a];
+            bed::coordinate(p, static_cast<int>(a)) = u * length[a];
           } else {
             if (length[a] <= 2.0 * radius)
               throw std::invalid_argument("LsOptions.box: a bounded axis is shorter than a sphere at the initial "
                                           "packing fraction");
-            coordinate(p, static_cast<int>(a)) = radius + u * (length[a] - 2.0 * radius);
+            bed::coordinate(p, static_cast<int>(a)) = radius + u * (length[a] - 2.0 * radius);
           }
         }
         wrap(p);  // u * length can round up to length
@@ -543,10 +543,10 @@ struct LsPacker::Engine {
     for (std::size_t i = 0; i < n; ++i)
       for (int axis = 0; axis < 3; ++axis) {
         const auto a = static_cast<std::size_t>(axis);
-        const double x = coordinate(st.position[i], axis);
+        const double x = bed::coordinate(st.position[i], axis);
         const double slack = 0.5 * diameter[i] * st.scale * (1.0 - 1e-9);
         const bool inside = periodic[a] ? (x >= 0.0 && x < length[a]) : (x >= slack && x <= length[a] - slack);
-        if (!inside || !std::isfinite(coordinate(st.velocity[i], axis)))
+        if (!inside || !std::isfinite(bed::coordinate(st.velocity[i], axis)))
           throw std::invalid_argument("LsState: sphere " + std::to_string(i) + " lies outside the box");
       }
     sphere.assign(n, Sphere{});
@@ -594,7 +594,7 @@ struct LsPacker::Engine {
   Vec3 minimum_image(Vec3 d) const noexcept {
     for (std::size_t a = 0; a < 3; ++a) {
       if (!periodic[a]) continue;
-      double& c = coordinate(d, static_cast<int>(a));
+      double& c = bed::coordinate(d, static_cast<int>(a));
       if (c > half_length[a]) {
         c -= length[a];
       } else if (c < -half_length[a]) {
@@ -619,8 +619,8 @@ struct LsPacker::Engine {
   }
 
   GrowingSphereWall wall_now(std::size_t i, int axis, int side) const noexcept {
-    const double x = coordinate(sphere[i].position, axis);
-    const double v = coordinate(sphere[i].velocity, axis);
+    const double x = bed::coordinate(sphere[i].position, axis);
+    const double v = bed::coordinate(sphere[i].velocity, axis);
     const double half_d = 0.5 * sphere[i].diameter;
     const double far_wall = length[static_cast<std::size_t>(axis)];
     return side == 0 ? GrowingSphereWall{x, -v, half_d * scale_now(), half_d * scale_rate}
@@ -712,7 +712,7 @@ struct LsPacker::Engine {
       update_kinetic_integral();
       const double before = norm2(sphere[i].velocity);
       const double speed = wall_bounce_speed(wall.speed_towards_wall, wall.radius_growth_rate);
-      coordinate(sphere[i].velocity, axis) = side == 0 ? -speed : speed;
+      bed::coordinate(sphere[i].velocity, axis) = side == 0 ? -speed : speed;
       sum_v2 += norm2(sphere[i].velocity) - before;
       virial += wall.radius * (wall.speed_towards_wall - speed);  // r J, m = 1
       ++collisions;
@@ -848,12 +848,12 @@ struct LsPacker::Engine {
     return st;
   }
 
-  Bed bed() const {
+  bed::Bed bed() const {
     const double s = window_start_scale;
     const double to_output =
         options.output_reference_diameter_m > 0.0 ? options.output_reference_diameter_m / (s * length_unit_m) : 1.0;
     const double metres = length_unit_m * to_output;
-    Bed out;
+    bed::Bed out;
     out.box = options.box;
     out.box.hi = out.box.lo + options.box.length() * to_output;
     out.reference_diameter_m = s * metres;
@@ -892,7 +892,7 @@ LsResult LsPacker::run(const LsProgressCallback& progress) {
 }
 
 LsState LsPacker::state() const { return engine_->state(); }
-Bed LsPacker::bed() const { return engine_->bed(); }
+bed::Bed LsPacker::bed() const { return engine_->bed(); }
 double LsPacker::packing_fraction() const noexcept {
   return engine_->packing_fraction_at(engine_->window_start_scale);
 }
@@ -902,7 +902,7 @@ LsResult generate_ls_packing(const LsOptions& options, const LsProgressCallback&
   return packer.run(progress);
 }
 
-Box box_for_packing_fraction(std::span<const double> relative_diameters, const LsBoxRequest& request) {
+bed::Box box_for_packing_fraction(std::span<const double> relative_diameters, const LsBoxRequest& request) {
   if (relative_diameters.empty()) throw std::invalid_argument("box_for_packing_fraction: no spheres");
   if (!(request.reference_diameter_m > 0.0) || !(request.side_over_diameter > 0.0) ||
       !(request.packing_fraction > 0.0 && request.packing_fraction < 1.0))
@@ -912,11 +912,11 @@ Box box_for_packing_fraction(std::span<const double> relative_diameters, const L
   const double side = request.side_over_diameter * d;
   const double sphere_volume = kPi / 6.0 * volume_sum_of_cubes(relative_diameters) * d * d * d;
   const double height = sphere_volume / (request.packing_fraction * side * side);
-  Box box;
+  bed::Box box;
   box.lo = {0.0, 0.0, 0.0};
   box.hi = {side, side, height};
   box.periodic = {true, true, !request.walls_in_z};
   return box;
 }
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

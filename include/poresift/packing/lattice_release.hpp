@@ -25,7 +25,7 @@
 
 #include "poresift/bed/bed.hpp"
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 struct LatticeRelease {
   double side_x_m = 0.0;  // the periodic box's side along x, L_x (the paper's 20D)
@@ -48,7 +48,7 @@ struct LatticeBed {
   // Box [origin, origin + L) in x and y, periodic there; z from floor_z_m to top_m, bounded.
   // id: the index in the diameter list. type: 1 + the rank of the sphere's diameter among the
   // distinct diameters (bidisperse: 1 small, 2 large), as LAMMPS types start at 1.
-  Bed bed;
+  bed::Bed bed;
   double top_m = 0.0;      // max(z + r): the highest sphere's top
   double pitch_m = 0.0;    // d_max (1 + gap), the vertical spacing
   double spacing_x_m = 0.0;  // L_x / nx >= pitch
@@ -65,4 +65,4 @@ struct LatticeBed {
 // gap < 0, jitter outside [0, 1], a negative speed, or a side shorter than one pitch.
 LatticeBed release_on_lattice(std::span<const double> diameters_m, const LatticeRelease& options, std::mt19937_64& rng);
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

@@ -1,4 +1,4 @@
-#include "poresift/bed/lattice_release.hpp"
+#include "poresift/packing/lattice_release.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,14 +10,14 @@
 
 #include "poresift/bed/size_distribution.hpp"
 
-namespace poresift::bed {
+namespace poresift::packing {
 
 namespace {
 
 [[noreturn]] void refuse(const std::string& what) { throw std::invalid_argument("release_on_lattice: " + what); }
 
 // Uniform in [−a, a], from the portable stream.
-double symmetric(std::mt19937_64& rng, double a) noexcept { return a * (2.0 * uniform_01(rng) - 1.0); }
+double symmetric(std::mt19937_64& rng, double a) noexcept { return a * (2.0 * bed::uniform_01(rng) - 1.0); }
 
 }  // namespace
 
@@ -52,7 +52,7 @@ LatticeBed release_on_lattice(std::span<const double> diameters_m, const Lattice
   std::sort(distinct.begin(), distinct.end());
   distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
 
-  Bed& bed = out.bed;
+  bed::Bed& bed = out.bed;
   bed.box.lo = {o.origin_x_m, o.origin_y_m, o.floor_z_m};
   bed.box.periodic = {true, true, false};
   bed.reference_diameter_m = o.reference_diameter_m;
@@ -82,4 +82,4 @@ LatticeBed release_on_lattice(std::span<const double> diameters_m, const Lattice
   return out;
 }
 
-}  // namespace poresift::bed
+}  // namespace poresift::packing

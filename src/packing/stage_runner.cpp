@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace poresift::bed::detail {
+namespace poresift::packing::detail {
 
 namespace {
 
@@ -132,7 +132,7 @@ StageOutcome run_stage(dem::Simulation& sim, const StageSpec& spec, std::size_t 
   return finish();
 }
 
-dem::Particles particles_with_state(const dem::Particles& particles, const Bed& state) {
+dem::Particles particles_with_state(const dem::Particles& particles, const bed::Bed& state) {
   dem::Particles p = particles;
   p.position_m = state.position;
   p.velocity_m_s = state.velocity.empty() ? std::vector<Vec3>(p.size()) : state.velocity;
@@ -140,4 +140,4 @@ dem::Particles particles_with_state(const dem::Particles& particles, const Bed& 
   return p;
 }
 
-}  // namespace poresift::bed::detail
+}  // namespace poresift::packing::detail
