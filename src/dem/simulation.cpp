@@ -1,5 +1,7 @@
 #include "poresift/dem/simulation.hpp"
 
+#include "simulation_impl.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -93,7 +95,7 @@ void gather_slots(std::vector<T>& v, const std::vector<std::uint32_t>& from, std
 
 }  // namespace
 
-Simulation::Simulation(Particles particles, std::vector<contact::Material> materials, std::vector<Wall> walls,
+Simulation::Impl::Impl(Particles particles, std::vector<contact::Material> materials, std::vector<Wall> walls,
                        bed::Box box, SimulationConfig config)
     : config_(config), box_(box), particles_(std::move(particles)), materials_(std::move(materials)),
       walls_(std::move(walls)) {
@@ -108,7 +110,7 @@ Simulation::Simulation(Particles particles, std::vector<contact::Material> mater
   window_reference_j_ = std::max({kinetic_energy().total(), elastic_energy(), energy_floor_j()});
 }
 
-void Simulation::validate_and_prepare() {
+void Simulation::Impl::validate_and_prepare() {
   const std::size_t n = particles_.size();
   material_count_ = materials_.size();
   if (material_count_ == 0) refuse("no materials given");
@@ -258,7 +260,7 @@ void Simulation::validate_and_prepare() {
 
 // ---- internal order ----
 
-std::vector<std::uint32_t> Simulation::spatial_order() const {
+std::vector<std::uint32_t> Simulation::Impl::spatial_order() const {
   const std::size_t n = particles_.size();
   const auto& x = particles_.position_m;
   // Cells one cutoff wide over the moving particles' extent (the box on periodic axes).
@@ -314,7 +316,7 @@ std::vector<std::uint32_t> Simulation::spatial_order() const {
   return order;
 }
 
-void Simulation::apply_order(const std::vector<std::uint32_t>& order) {
+void Simulation::Impl::apply_order(const std::vector<std::uint32_t>& order) {
   const std::size_t n = particles_.size();
   // from[a]: the current slot of what goes to slot a; to: its inverse (the neighbour list's renaming).
   std::vector<std::uint32_t> from(n), to(n);
@@ -356,7 +358,7 @@ void Simulation::apply_order(const std::vector<std::uint32_t>& order) {
   user_neighbors_stale_ = true;
 }
 
-const Particles& Simulation::particles() const noexcept {
+const Particles& Simulation::Impl::particles() const noexcept {
   if (!permuted_) return particles_;
   if (user_stale_) {
     for (std::size_t a = 0; a < order_.size(); ++a) {
@@ -372,27 +374,27 @@ const Particles& Simulation::particles() const noexcept {
   return user_;
 }
 
-std::span<Vec3> Simulation::velocities_m_s() noexcept {
+std::span<Vec3> Simulation::Impl::velocities_m_s() noexcept {
   user_velocities_written_ = true;
   if (!permuted_) return particles_.velocity_m_s;
   particles();
   return user_.velocity_m_s;
 }
 
-std::span<Vec3> Simulation::angular_velocities_rad_s() noexcept {
+std::span<Vec3> Simulation::Impl::angular_velocities_rad_s() noexcept {
   user_velocities_written_ = true;
   if (!permuted_) return particles_.angular_velocity_rad_s;
   particles();
   return user_.angular_velocity_rad_s;
 }
 
-Simulation::UnorderedKinematics Simulation::unordered_kinematics() noexcept {
+Simulation::UnorderedKinematics Simulation::Impl::unordered_kinematics() noexcept {
   internal_velocities_written_ = true;
   user_stale_ = true;  // particles()'s copy no longer has these velocities
   return {particles_.velocity_m_s, particles_.angular_velocity_rad_s, particles_.force_n, particles_.torque_n_m};
 }
 
-void Simulation::take_user_velocities() {
+void Simulation::Impl::take_user_velocities() {
   if (!user_velocities_written_ && !internal_velocities_written_) return;
   if (permuted_ && user_velocities_written_) {
     for (std::size_t a = 0; a < order_.size(); ++a) {
@@ -412,7 +414,7 @@ void Simulation::take_user_velocities() {
   }
 }
 
-const NeighborList& Simulation::neighbor_list() const {
+const NeighborList& Simulation::Impl::neighbor_list() const {
   if (!permuted_) return neighbors_;
   if (user_neighbors_stale_) {
     user_neighbors_ = neighbors_;
@@ -422,7 +424,7 @@ const NeighborList& Simulation::neighbor_list() const {
   return user_neighbors_;
 }
 
-void Simulation::TeamBarrier::wait(int team) noexcept {
+void Simulation::Impl::TeamBarrier::wait(int team) noexcept {
   const std::uint32_t generation = generation_.load(std::memory_order_acquire);
   if (arrived_.fetch_add(1, std::memory_order_acq_rel) == team - 1) {
     arrived_.store(0, std::memory_order_relaxed);
@@ -440,25 +442,25 @@ void Simulation::TeamBarrier::wait(int team) noexcept {
   while (generation_.load(std::memory_order_acquire) == generation) generation_.wait(generation, std::memory_order_acquire);
 }
 
-void Simulation::team_barrier() noexcept {
+void Simulation::Impl::team_barrier() noexcept {
   // The team OpenMP gave, not the one asked for (it may give fewer threads).
   if (const int team = omp_get_num_threads(); team > 1) barrier_.wait(team);
 }
 
-int Simulation::threads() const noexcept { return config_.threads > 0 ? config_.threads : omp_get_max_threads(); }
+int Simulation::Impl::threads() const noexcept { return config_.threads > 0 ? config_.threads : omp_get_max_threads(); }
 
-void Simulation::reset_thread_slots(int team) {
+void Simulation::Impl::reset_thread_slots(int team) {
   if (slots_.size() < static_cast<std::size_t>(team)) slots_.resize(static_cast<std::size_t>(team));
   for (ThreadSlot& s : slots_) s = ThreadSlot{DisplacementBound{}, std::numeric_limits<std::size_t>::max()};
 }
 
-std::size_t Simulation::first_non_finite() const noexcept {
+std::size_t Simulation::Impl::first_non_finite() const noexcept {
   std::size_t bad = std::numeric_limits<std::size_t>::max();
   for (const ThreadSlot& s : slots_) bad = std::min(bad, s.first_non_finite);
   return bad;
 }
 
-void Simulation::resize_pair_arrays() {
+void Simulation::Impl::resize_pair_arrays() {
   split_team_ = 0;  // new pairs or new particle slots
   // resize keeps capacity: after the first few builds no allocation happens here.
   const std::size_t n_pairs = neighbors_.pair_count();
@@ -479,7 +481,7 @@ void Simulation::resize_pair_arrays() {
   }
 }
 
-void Simulation::prepare_split(int team) {
+void Simulation::Impl::prepare_split(int team) {
   const std::size_t n = particles_.size();
   const std::size_t n_pairs = neighbors_.pair_count();
   const auto t_count = static_cast<std::size_t>(std::max(team, 1));
@@ -589,7 +591,7 @@ void Simulation::prepare_split(int team) {
   split_team_ = team;
 }
 
-void Simulation::rebalance(std::size_t team) {
+void Simulation::Impl::rebalance(std::size_t team) {
   if (work_share_.size() != team) {
     work_share_.assign(team, 1.0 / static_cast<double>(team));
     busy_.assign(team, BusyClock{});
@@ -625,7 +627,7 @@ void Simulation::rebalance(std::size_t team) {
   for (BusyClock& b : busy_) b.ns = 0;
 }
 
-std::pair<std::size_t, std::size_t> Simulation::mobile_share() const noexcept {
+std::pair<std::size_t, std::size_t> Simulation::Impl::mobile_share() const noexcept {
   const auto team = static_cast<std::size_t>(omp_get_num_threads());
   const auto me = static_cast<std::size_t>(omp_get_thread_num());
   // The first drift of a run on a new team comes before its split.
@@ -636,7 +638,7 @@ std::pair<std::size_t, std::size_t> Simulation::mobile_share() const noexcept {
   return {mobile_cut_[me], mobile_cut_[me + 1]};
 }
 
-void Simulation::drift() {
+void Simulation::Impl::drift() {
   const std::uint32_t* movers = mobile_.data();
   Vec3* x = particles_.position_m.data();
   const Vec3* v = particles_.velocity_m_s.data();
@@ -674,16 +676,16 @@ void Simulation::drift() {
   team_barrier();
 }
 
-bool Simulation::sort_due() const noexcept { return sorting_ && step_ % config_.spatial_sort_period_steps == 0; }
+bool Simulation::Impl::sort_due() const noexcept { return sorting_ && step_ % config_.spatial_sort_period_steps == 0; }
 
-bool Simulation::rebuild_due() const noexcept {
+bool Simulation::Impl::rebuild_due() const noexcept {
   DisplacementBound moved;
   for (const ThreadSlot& s : slots_) moved.merge(s.displacement);
   if (mobile_.size() < particles_.size()) moved.add_at_rest();  // the frozen particles stay put
   return neighbors_.must_rebuild(moved);  // neighbor_list.hpp
 }
 
-void Simulation::refresh_neighbours() {
+void Simulation::Impl::refresh_neighbours() {
   // The spatial sort on its schedule (a function of the step count, so a resumed run sorts where
   // an uninterrupted one does).
   if (sort_due()) apply_order(spatial_order());
@@ -764,7 +766,7 @@ void contact_batch(ContactBatch& b, std::size_t count, const Pair& law, double d
 }  // namespace
 
 template <class Pair>
-void Simulation::pair_forces(const std::vector<Pair>& table, double history_dt_s, bool kick) {
+void Simulation::Impl::pair_forces(const std::vector<Pair>& table, double history_dt_s, bool kick) {
   const std::uint32_t* pi = neighbors_.first().data();
   const std::uint32_t* pj = neighbors_.neighbors().data();
   Vec3* hist = neighbors_.history().data();
@@ -907,7 +909,7 @@ void Simulation::pair_forces(const std::vector<Pair>& table, double history_dt_s
 }
 
 template <class Pair>
-void Simulation::finish_particles(const std::vector<Pair>& table, double history_dt_s, bool kick) {
+void Simulation::Impl::finish_particles(const std::vector<Pair>& table, double history_dt_s, bool kick) {
   Vec3* x = particles_.position_m.data();
   Vec3* v = particles_.velocity_m_s.data();
   Vec3* w = particles_.angular_velocity_rad_s.data();
@@ -977,7 +979,7 @@ void Simulation::finish_particles(const std::vector<Pair>& table, double history
   slot.first_non_finite = std::min(slot.first_non_finite, first_bad);
 }
 
-void Simulation::forces(double history_dt_s, bool kick) {
+void Simulation::Impl::forces(double history_dt_s, bool kick) {
   if (config_.model == ContactModel::hertz_mindlin) {
     pair_forces(hertz_pairs_, history_dt_s, kick);
   } else {
@@ -985,13 +987,13 @@ void Simulation::forces(double history_dt_s, bool kick) {
   }
 }
 
-int Simulation::step_team() const noexcept {
+int Simulation::Impl::step_team() const noexcept {
   // Small systems run on one thread: waking a team costs microseconds (far more on a loaded
   // machine), which a few hundred particles do not repay. Results do not depend on it.
   return mobile_.size() >= kMinParallelParticles ? threads() : 1;
 }
 
-void Simulation::begin_step(int team) {
+void Simulation::Impl::begin_step(int team) {
   reset_thread_slots(team);
   take_user_velocities();
   user_stale_ = true;
@@ -1002,7 +1004,7 @@ void Simulation::begin_step(int team) {
   for (std::size_t wi = 0; wi < walls_.size(); ++wi) planes_[wi] = plane_of(walls_[wi]);
 }
 
-void Simulation::team_phases(std::exception_ptr& failure) {
+void Simulation::Impl::team_phases(std::exception_ptr& failure) {
   const int team = omp_get_num_threads();
   // Read before the drift's barrier: the single below, after it, is the only writer.
   const bool split_stale = split_team_ != team;
@@ -1035,20 +1037,20 @@ void Simulation::team_phases(std::exception_ptr& failure) {
           .count();
 }
 
-void Simulation::end_step() {
+void Simulation::Impl::end_step() {
   const std::size_t bad = first_non_finite();
   if (bad != std::numeric_limits<std::size_t>::max()) throw_non_finite(bad);
   if (has_servo_) update_servos();
   if (config_.blowup_window_steps > 0 && step_ % config_.blowup_window_steps == 0) check_energy();
 }
 
-void Simulation::step() {
+void Simulation::Impl::step() {
   const int team = step_team();
   begin_step(team);
   if (team == 1) {
     // No parallel region: the phases are orphaned worksharing loops and run serially. A region
     // of one thread is not free: libgomp's barriers end in a futex wake, a system call, even for
-    // a team of one (3 per step, ~5 % of a free-fall step in this VM).
+    // a team of one, three per step: a cost comparable with a free-fall step of a small system.
     drift();
     refresh_neighbours();
     if (split_team_ != 1) prepare_split(1);
@@ -1062,12 +1064,13 @@ void Simulation::step() {
   end_step();
 }
 
-void Simulation::run(std::size_t n_steps, const Observer& observer, std::size_t every) {
+void Simulation::Impl::run(std::size_t n_steps, const Simulation::Observer& observer, std::size_t every,
+                           const Simulation& owner) {
   const int team = step_team();
   if (team == 1 || n_steps < 2) {
     for (std::size_t s = 1; s <= n_steps; ++s) {
       step();
-      if (observer && every > 0 && s % every == 0) observer(*this);
+      if (observer && every > 0 && s % every == 0) observer(owner);
     }
     return;
   }
@@ -1085,7 +1088,7 @@ void Simulation::run(std::size_t n_steps, const Observer& observer, std::size_t 
       if (omp_get_thread_num() == 0 && !failure) {
         try {
           end_step();
-          if (observer && every > 0 && s % every == 0) observer(*this);
+          if (observer && every > 0 && s % every == 0) observer(owner);
           if (s < n_steps) begin_step(team);
         } catch (...) {
           failure = std::current_exception();
@@ -1098,7 +1101,7 @@ void Simulation::run(std::size_t n_steps, const Observer& observer, std::size_t 
   if (failure) std::rethrow_exception(failure);
 }
 
-void Simulation::update_servos() {
+void Simulation::Impl::update_servos() {
   for (std::size_t wi = 0; wi < walls_.size(); ++wi) {
     Wall& wall = walls_[wi];
     if (wall.motion != WallMotion::servo) continue;
@@ -1108,7 +1111,7 @@ void Simulation::update_servos() {
   }
 }
 
-double Simulation::energy_floor_j() const noexcept {
+double Simulation::Impl::energy_floor_j() const noexcept {
   if (config_.blowup_energy_floor_j >= 0.0) return config_.blowup_energy_floor_j;
   double v_wall = 0.0;
   for (const Wall& w : walls_) {
@@ -1122,7 +1125,7 @@ double Simulation::energy_floor_j() const noexcept {
   return 0.5 * mass * speed * speed;
 }
 
-void Simulation::check_energy() {
+void Simulation::Impl::check_energy() {
   const double ke = kinetic_energy().total();
   const double limit = config_.blowup_energy_factor * window_reference_j_;
   if (ke > limit) {
@@ -1148,7 +1151,7 @@ void Simulation::check_energy() {
   window_reference_j_ = std::max({ke, elastic_energy(), energy_floor_j()});
 }
 
-void Simulation::throw_non_finite(std::size_t p) const {
+void Simulation::Impl::throw_non_finite(std::size_t p) const {
   std::ostringstream s;
   s.precision(6);
   s << "dem::Simulation blew up at step " << step_ << " (t = " << time_s() << " s): particle " << order_[p]
@@ -1160,7 +1163,7 @@ void Simulation::throw_non_finite(std::size_t p) const {
   throw std::runtime_error(s.str());
 }
 
-void Simulation::set_servo_target_pressure(std::size_t wall, double pressure_pa) {
+void Simulation::Impl::set_servo_target_pressure(std::size_t wall, double pressure_pa) {
   if (wall >= walls_.size() || walls_[wall].motion != WallMotion::servo)
     refuse("set_servo_target_pressure: wall " + std::to_string(wall) + " is not a servo wall");
   if (!(pressure_pa >= 0.0) || !std::isfinite(pressure_pa))
@@ -1170,7 +1173,7 @@ void Simulation::set_servo_target_pressure(std::size_t wall, double pressure_pa)
 
 // ---- checkpoints ----
 
-DynamicState Simulation::dynamic_state() const {
+DynamicState Simulation::Impl::dynamic_state() const {
   DynamicState st;
   st.step = step_;
   const Particles& given = particles();
@@ -1195,7 +1198,7 @@ DynamicState Simulation::dynamic_state() const {
   return st;
 }
 
-void Simulation::restore(const DynamicState& st) {
+void Simulation::Impl::restore(const DynamicState& st) {
   const std::size_t n = particles_.size();
   const std::size_t nw = walls_.size();
   if (st.force_n.size() != n || st.torque_n_m.size() != n)
@@ -1274,7 +1277,7 @@ void Simulation::restore(const DynamicState& st) {
 
 // ---- diagnostics ----
 
-KineticEnergy Simulation::kinetic_energy() const noexcept {
+KineticEnergy Simulation::Impl::kinetic_energy() const noexcept {
   KineticEnergy e;
   for (const std::uint32_t p : mobile_) {
     e.translational_j += 0.5 * particles_.mass_kg[p] * norm2(particles_.velocity_m_s[p]);
@@ -1283,13 +1286,13 @@ KineticEnergy Simulation::kinetic_energy() const noexcept {
   return e;
 }
 
-Vec3 Simulation::momentum() const noexcept {
+Vec3 Simulation::Impl::momentum() const noexcept {
   Vec3 p{};
   for (const std::uint32_t i : mobile_) p += particles_.mass_kg[i] * particles_.velocity_m_s[i];
   return p;
 }
 
-double Simulation::elastic_energy() const noexcept {
+double Simulation::Impl::elastic_energy() const noexcept {
   const bool linear = config_.model == ContactModel::linear;
   const double kn = config_.linear_normal_stiffness_n_m;
   const auto& x = particles_.position_m;
@@ -1318,7 +1321,7 @@ double Simulation::elastic_energy() const noexcept {
   return u;
 }
 
-ContactStatistics Simulation::contact_statistics() const noexcept {
+ContactStatistics Simulation::Impl::contact_statistics() const noexcept {
   ContactStatistics s;
   const auto& x = particles_.position_m;
   const auto& r = particles_.radius_m;
@@ -1351,14 +1354,14 @@ ContactStatistics Simulation::contact_statistics() const noexcept {
   return s;
 }
 
-Vec3 Simulation::wall_force(std::size_t w) const noexcept {
+Vec3 Simulation::Impl::wall_force(std::size_t w) const noexcept {
   Vec3 f{};
   const std::size_t nw = walls_.size();
   for (const std::uint32_t p : mobile_) f -= wall_force_on_particle_[p * nw + w];
   return f;
 }
 
-double Simulation::bounded_volume() const noexcept {
+double Simulation::Impl::bounded_volume() const noexcept {
   double v = 1.0;
   for (int a = 0; a < 3; ++a) {
     double len = box_.length(a);
@@ -1376,7 +1379,7 @@ double Simulation::bounded_volume() const noexcept {
   return v;
 }
 
-Tensor3 Simulation::love_weber_stress(double volume_m3) const noexcept {
+Tensor3 Simulation::Impl::love_weber_stress(double volume_m3) const noexcept {
   const double volume = volume_m3 > 0.0 ? volume_m3 : bounded_volume();
   Tensor3 s{};
   auto add = [&](const Vec3& f, const Vec3& l) {
@@ -1407,5 +1410,54 @@ Tensor3 Simulation::love_weber_stress(double volume_m3) const noexcept {
     for (double& c : row) c /= volume;
   return s;
 }
+
+}  // namespace poresift::dem
+
+// ---- Simulation: the public face, forwarding to Impl (one pointer per call; the steps run
+// inside Impl on its members) ----
+namespace poresift::dem {
+
+Simulation::Simulation(Particles particles, std::vector<contact::Material> materials, std::vector<Wall> walls,
+                       bed::Box box, SimulationConfig config)
+    : impl_(std::make_unique<Impl>(std::move(particles), std::move(materials), std::move(walls), box, config)) {}
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+Simulation::Simulation(const Simulation& other) : impl_(std::make_unique<Impl>(*other.impl_)) {}
+Simulation& Simulation::operator=(const Simulation& other) {
+  if (this != &other) impl_ = std::make_unique<Impl>(*other.impl_);
+  return *this;
+}
+
+void Simulation::step() { impl_->step(); }
+DynamicState Simulation::dynamic_state() const { return impl_->dynamic_state(); }
+void Simulation::restore(const DynamicState& state) { impl_->restore(state); }
+void Simulation::run(std::size_t n_steps, const Observer& observer, std::size_t every) {
+  impl_->run(n_steps, observer, every, *this);
+}
+const Particles& Simulation::particles() const noexcept { return impl_->particles(); }
+std::span<Vec3> Simulation::velocities_m_s() noexcept { return impl_->velocities_m_s(); }
+std::span<Vec3> Simulation::angular_velocities_rad_s() noexcept { return impl_->angular_velocities_rad_s(); }
+Simulation::UnorderedKinematics Simulation::unordered_kinematics() noexcept { return impl_->unordered_kinematics(); }
+void Simulation::set_servo_target_pressure(std::size_t wall, double pressure_pa) {
+  impl_->set_servo_target_pressure(wall, pressure_pa);
+}
+const std::vector<Wall>& Simulation::walls() const noexcept { return impl_->walls(); }
+const std::vector<contact::Material>& Simulation::materials() const noexcept { return impl_->materials(); }
+const bed::Box& Simulation::box() const noexcept { return impl_->box(); }
+const SimulationConfig& Simulation::config() const noexcept { return impl_->config(); }
+const NeighborList& Simulation::neighbor_list() const { return impl_->neighbor_list(); }
+std::span<const std::uint32_t> Simulation::order() const noexcept { return impl_->order(); }
+std::size_t Simulation::step_count() const noexcept { return impl_->step_count(); }
+std::size_t Simulation::neighbor_build_count() const noexcept { return impl_->neighbor_build_count(); }
+double Simulation::time_s() const noexcept { return impl_->time_s(); }
+const TimeStepReport& Simulation::time_step_report() const noexcept { return impl_->time_step_report(); }
+KineticEnergy Simulation::kinetic_energy() const noexcept { return impl_->kinetic_energy(); }
+double Simulation::elastic_energy() const noexcept { return impl_->elastic_energy(); }
+Vec3 Simulation::momentum() const noexcept { return impl_->momentum(); }
+ContactStatistics Simulation::contact_statistics() const noexcept { return impl_->contact_statistics(); }
+Vec3 Simulation::wall_force(std::size_t w) const noexcept { return impl_->wall_force(w); }
+Tensor3 Simulation::love_weber_stress(double volume_m3) const noexcept { return impl_->love_weber_stress(volume_m3); }
+double Simulation::bounded_volume() const noexcept { return impl_->bounded_volume(); }
 
 }  // namespace poresift::dem
