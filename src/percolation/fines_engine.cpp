@@ -127,8 +127,8 @@ inline void wrap_exact(double& c, double lo, double len) noexcept {
 
 // The distance in doubles between the arrays of a structure of arrays for n entries: n rounded up
 // to whole cache lines, and to an odd number of them. At a power-of-two stride (256 fines: 2 KiB)
-// the arrays' first lines all fall into two sets of the L1 cache and evict each other (measured:
-// 256-fine blocks ran 10-15 % slower than 192-fine ones before this).
+// the arrays' first lines all fall into two sets of the L1 cache and evict each other (a
+// power-of-two block, 256 fines, was then slower than a smaller one, 192: conflict misses).
 constexpr std::size_t soa_stride(std::size_t n) noexcept {
   const std::size_t lines = (n + 7) / 8;
   return 8 * (lines % 2 == 0 ? lines + 1 : lines);

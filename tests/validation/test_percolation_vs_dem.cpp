@@ -221,12 +221,11 @@ TEST(PercolationVsDem, AtRestKeepsThePositions) {
 }
 
 // limit_force on (poresift's default). dem::Simulation runs these contacts through its vectorised
-// contact_batch, which GCC compiles with FMA contraction in the avx2/avx512f clones (C++ has no
-// -ffp-contract=off by default): its rounding differs from the plain IEEE arithmetic the fines
-// engine uses, by an ulp here and there, and chaos amplifies that (about x10 per 1000 steps of
-// contact here). So: equal to 1e-12 m (2e-10 D) over 10,000 steps. With simulation.cpp compiled
-// with -ffp-contract=off the two agree exactly here too.
-TEST(PercolationVsDem, LimitForceAgreesToRoundoff) {
+// contact_batch (avx512f/avx2/default clones) and the fines engine through its own kernels; both
+// files are compiled with -ffp-contract=off (CMakeLists.txt), so neither contracts a*b + c into an
+// FMA, and every variant does the same IEEE operations in the same order: the trajectories are
+// equal, bit for bit, as in the tests above.
+TEST(PercolationVsDem, LimitForceGivesTheSameTrajectories) {
   if (!have_bed()) GTEST_SKIP() << "no " << kBedData;
   const Case c = make_case(kBedSpheres, kFines, 6.5);
   EngineOptions o;
@@ -238,11 +237,9 @@ TEST(PercolationVsDem, LimitForceAgreesToRoundoff) {
     sim.run(2000);
     engine.run(2000);
     const Mismatch m = compare(sim, engine, c.bed.size());
-    EXPECT_LT(m.max_position_m, 1e-12) << "after " << engine.step_count() << " steps";
-    EXPECT_LT(m.max_velocity_m_s, 1e-9) << "after " << engine.step_count() << " steps";
-    if (chunk == 4)
-      std::printf("limit_force: after %zu steps %zu of %zu fines differ, max |dx| %.3g m, max |dv| %.3g m/s\n",
-                  engine.step_count(), m.count, engine.size(), m.max_position_m, m.max_velocity_m_s);
+    EXPECT_EQ(m.count, 0u) << "after " << engine.step_count() << " steps: max |dx| " << m.max_position_m
+                           << " m, max |dv| " << m.max_velocity_m_s << " m/s";
+    EXPECT_EQ(m.max_position_m, 0.0) << "after " << engine.step_count() << " steps";
   }
   EXPECT_GT(engine.counters().pair_evaluations, 2000u);
 }

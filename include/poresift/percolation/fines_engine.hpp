@@ -9,11 +9,9 @@
 // through sphere_wall_geometry and hertz_mindlin_force_in_contact), with the bed sphere as i and
 // the fine as j, and the pair forces summed in increasing bed-sphere index and then the floor,
 // as the DEM's per-particle reduction does. tests/validation/test_percolation_vs_dem.cpp holds
-// the two engines to identical trajectories. (Identical wherever dem::Simulation's own arithmetic
-// is plain IEEE: with limit_force on it evaluates contacts in its vectorised contact_batch, which
-// GCC currently compiles with FMA contraction in the AVX2/AVX-512 clones, so there the two agree
-// to round-off, and chaos amplifies that over thousands of steps; this file is compiled with
-// -ffp-contract=off.)
+// the two engines to identical trajectories, with limit_force on or off: both engines' vectorised
+// kernels are compiled with -ffp-contract=off (no FMA contraction in any instruction-set variant),
+// so every variant does the same IEEE operations in the same order.
 //
 // What it does not do that a general DEM must (and why the trajectory is unchanged):
 //  * No neighbour search per step. The bed is static, so a BedIndex (bed_index.hpp) is built once;
