@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <variant>
 
 #include "poresift/contact/contact_geometry.hpp"
 #include "poresift/contact/hertz.hpp"
@@ -27,29 +28,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::size_t kMinParallelParticles = 512;
 
 // The laws' coefficients and switches, for the batched law (contact_batch).
-inline contact::ContactCoefficients law_coefficients(const contact::HertzMindlinPair& p,
-                                                     const contact::ContactGeometry& g) noexcept {
-  return contact::hertz_mindlin_coefficients(p, g);
-}
-inline contact::ContactCoefficients law_coefficients(const contact::LinearPair& p,
-                                                     const contact::ContactGeometry& g) noexcept {
-  return contact::linear_coefficients(p, g);
-}
-template <class Pair>
-contact::SpringDashpotSwitches switches(const Pair& p) noexcept {
-  return {p.friction, p.rolling_friction, p.coulomb_limit, p.limit_force};
-}
-
-// The laws for touching contacts (the engine tests the overlap itself).
-inline contact::ContactForces law_force(const contact::HertzMindlinPair& p, const contact::ContactGeometry& g,
-                                        Vec3& xi) noexcept {
-  return contact::hertz_mindlin_force_in_contact(p, g, xi);
-}
-inline contact::ContactForces law_force(const contact::LinearPair& p, const contact::ContactGeometry& g,
-                                        Vec3& xi) noexcept {
-  return contact::linear_force_in_contact(p, g, xi);
-}
-
 inline bool finite(const Vec3& v) noexcept { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 // Wraps one coordinate into [lo, lo + len): particles move far less than a box per step, so one
@@ -119,8 +97,10 @@ void Simulation::Impl::validate_and_prepare() {
     if (!problem.empty()) refuse("material " + std::to_string(m) + ": " + problem);
   }
   if (!(config_.skin_m > 0.0) || !std::isfinite(config_.skin_m)) refuse("skin_m must be finite and > 0");
-  if (config_.model == ContactModel::linear && !(config_.linear_normal_stiffness_n_m > 0.0))
-    refuse("the linear model needs linear_normal_stiffness_n_m > 0");
+  if (const std::string problem =
+          std::visit([](const auto& q) { return contact::law_of<std::decay_t<decltype(q)>>::validate(q); }, config_.law);
+      !problem.empty())
+    refuse(problem);
   if (!(config_.blowup_energy_factor > 1.0)) refuse("blowup_energy_factor must be > 1");
   for (int a = 0; a < 3; ++a) {
     if (box_.periodic[static_cast<std::size_t>(a)] && !(box_.length(a) > 0.0 && std::isfinite(box_.length(a))))
@@ -170,36 +150,28 @@ void Simulation::Impl::validate_and_prepare() {
     if (walls_[w].motion == WallMotion::servo) has_servo_ = true;
   }
 
+  // Pair tables, per ordered pair of materials, of the configured law.
+  std::visit(
+      [&](const auto& q) {
+        using Law = contact::law_of<std::decay_t<decltype(q)>>;
+        const contact::LawOptions options{config_.coulomb_limit, config_.limit_force, config_.tangential_damping};
+        contact::ContactLaws::Table<Law> table;
+        table.pairs.resize(material_count_ * material_count_);
+        for (std::size_t a = 0; a < material_count_; ++a)
+          for (std::size_t b = 0; b < material_count_; ++b)
+            table.pairs[a * material_count_ + b] = Law::make_pair(materials_[a], materials_[b], q, options);
+        pair_table_ = std::move(table);
+      },
+      config_.law);
+
   // Time step.
-  const bool linear = config_.model == ContactModel::linear;
-  time_report_ = estimate_time_step(particles_, materials_, walls_, config_.impact_speed_m_s,
-                                    linear ? config_.linear_normal_stiffness_n_m : 0.0);
+  time_report_ = estimate_time_step(particles_, materials_, walls_, config_.impact_speed_m_s, pair_table_);
   if (!(config_.dt_s > 0.0) || !std::isfinite(config_.dt_s)) refuse("dt_s must be finite and > 0");
   if (std::isfinite(config_.max_time_step_fraction)) {
     try {
-      check_time_step(config_.dt_s, time_report_, config_.max_time_step_fraction, linear);
+      check_time_step(config_.dt_s, time_report_, config_.max_time_step_fraction);
     } catch (const std::invalid_argument& e) {
       refuse(e.what());
-    }
-  }
-
-  // Pair tables, per ordered pair of materials.
-  const std::size_t mm = material_count_ * material_count_;
-  hertz_pairs_.assign(mm, {});
-  linear_pairs_.assign(mm, {});
-  for (std::size_t a = 0; a < material_count_; ++a) {
-    for (std::size_t b = 0; b < material_count_; ++b) {
-      auto& h = hertz_pairs_[a * material_count_ + b];
-      h = contact::make_hertz_mindlin_pair(materials_[a], materials_[b], config_.coulomb_limit);
-      h.limit_force = config_.limit_force;
-      h.tangential_damping = config_.tangential_damping;
-      if (linear) {
-        auto& l = linear_pairs_[a * material_count_ + b];
-        l = contact::make_linear_pair(materials_[a], materials_[b], config_.linear_normal_stiffness_n_m,
-                                      config_.linear_tangential_stiffness_n_m, config_.coulomb_limit);
-        l.limit_force = config_.limit_force;
-        l.tangential_damping = config_.tangential_damping;
-      }
     }
   }
 
@@ -721,14 +693,14 @@ struct ContactBatch {
 // One law per batch (a system of one material, the usual case, never splits a batch), and the
 // tangential scheme, the Coulomb limit and rolling fixed at compile time: the loop body is then
 // straight-line code.
-template <class Pair, contact::TangentialScheme kScheme, contact::CoulombLimit kLimit, contact::RollingResistance kRolling>
+template <class Law, contact::TangentialScheme kScheme, contact::CoulombLimit kLimit, contact::RollingResistance kRolling>
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 // Wider vector units where the processor has them, chosen at load time. Neither clone may use
 // FMA (a different rounding): "avx2" and "avx512f" do not imply it.
 // flatten: the whole law must be inlined into the loop, or the call blocks vectorisation.
 __attribute__((target_clones("avx512f", "avx2", "default"), flatten))
 #endif
-void contact_batch(ContactBatch& b, std::size_t count, const Pair& law, double dt_s) noexcept {
+void contact_batch(ContactBatch& b, std::size_t count, const typename Law::Pair& law, double dt_s) noexcept {
 #pragma GCC ivdep
   for (std::size_t c = 0; c < count; ++c) {
     // Not const: GCC does not split a const aggregate into registers (SRA refuses "a store to a
@@ -739,7 +711,7 @@ void contact_batch(ContactBatch& b, std::size_t count, const Pair& law, double d
     Vec3 xi{b.hx[c], b.hy[c], b.hz[c]};
     contact::update_tangential_history(xi, g.tangential_velocity_m_s, dt_s, g.velocity_normal, g.normal, kScheme);
     contact::ContactForces f =
-        contact::spring_dashpot_force<kLimit, true, kRolling>(law_coefficients(law, g), switches(law), g, xi);
+        contact::spring_dashpot_force<kLimit, true, kRolling>(Law::coefficients(law, g), contact::switches(law), g, xi);
     b.hx[c] = xi.x;
     b.hy[c] = xi.y;
     b.hz[c] = xi.z;
@@ -755,18 +727,18 @@ void contact_batch(ContactBatch& b, std::size_t count, const Pair& law, double d
   }
 }
 
-template <class Pair, contact::TangentialScheme kScheme, contact::CoulombLimit kLimit>
-void contact_batch(ContactBatch& b, std::size_t count, const Pair& law, double dt_s) noexcept {
-  if (contact::rolling_of(switches(law)) == contact::RollingResistance::on)
-    contact_batch<Pair, kScheme, kLimit, contact::RollingResistance::on>(b, count, law, dt_s);
+template <class Law, contact::TangentialScheme kScheme, contact::CoulombLimit kLimit>
+void contact_batch(ContactBatch& b, std::size_t count, const typename Law::Pair& law, double dt_s) noexcept {
+  if (contact::rolling_of(contact::switches(law)) == contact::RollingResistance::on)
+    contact_batch<Law, kScheme, kLimit, contact::RollingResistance::on>(b, count, law, dt_s);
   else
-    contact_batch<Pair, kScheme, kLimit, contact::RollingResistance::off>(b, count, law, dt_s);
+    contact_batch<Law, kScheme, kLimit, contact::RollingResistance::off>(b, count, law, dt_s);
 }
 
 }  // namespace
 
-template <class Pair>
-void Simulation::Impl::pair_forces(const std::vector<Pair>& table, double history_dt_s, bool kick) {
+template <class Law>
+void Simulation::Impl::pair_forces(const std::vector<typename Law::Pair>& table, double history_dt_s, bool kick) {
   const std::uint32_t* pi = neighbors_.first().data();
   const std::uint32_t* pj = neighbors_.neighbors().data();
   Vec3* hist = neighbors_.history().data();
@@ -777,7 +749,7 @@ void Simulation::Impl::pair_forces(const std::vector<Pair>& table, double histor
   std::uint8_t* touching = pair_touching_.data();
   const double* r_star = pair_effective_radius_.data();
   const double* m_star = pair_effective_mass_.data();
-  const Pair* laws = table.data();
+  const typename Law::Pair* laws = table.data();
   const std::size_t nm = material_count_;
   const MinimumImage image = image_;
   const contact::TangentialScheme scheme = config_.scheme;
@@ -819,7 +791,7 @@ void Simulation::Impl::pair_forces(const std::vector<Pair>& table, double histor
   const auto flush = [&] {
     using contact::CoulombLimit;
     using contact::TangentialScheme;
-    const Pair& law = laws[batch_law];
+    const typename Law::Pair& law = laws[batch_law];
     const bool spring_only = law.coulomb_limit == CoulombLimit::spring_only;
     if (!law.limit_force) {
       // Attractive normal forces allowed (LIGGGHTS's default, a validation option): the same law
@@ -832,7 +804,7 @@ void Simulation::Impl::pair_forces(const std::vector<Pair>& table, double histor
         Vec3 xi{batch.hx[c], batch.hy[c], batch.hz[c]};
         contact::update_tangential_history(xi, g.tangential_velocity_m_s, history_dt_s, g.velocity_normal, g.normal,
                                            scheme);
-        const contact::ContactForces f = law_force(law, g, xi);
+        const contact::ContactForces f = contact::force_in_contact<Law>(law, g, xi);
         deposit(batch.pair[c], xi, f.force_on_i_n, f.torque_on_i_n_m, f.torque_on_j_n_m);
       }
       count = 0;
@@ -840,14 +812,14 @@ void Simulation::Impl::pair_forces(const std::vector<Pair>& table, double histor
     }
     if (scheme == TangentialScheme::synchronized) {
       if (spring_only)
-        contact_batch<Pair, TangentialScheme::synchronized, CoulombLimit::spring_only>(batch, count, law, history_dt_s);
+        contact_batch<Law, TangentialScheme::synchronized, CoulombLimit::spring_only>(batch, count, law, history_dt_s);
       else
-        contact_batch<Pair, TangentialScheme::synchronized, CoulombLimit::total_force>(batch, count, law, history_dt_s);
+        contact_batch<Law, TangentialScheme::synchronized, CoulombLimit::total_force>(batch, count, law, history_dt_s);
     } else {
       if (spring_only)
-        contact_batch<Pair, TangentialScheme::standard, CoulombLimit::spring_only>(batch, count, law, history_dt_s);
+        contact_batch<Law, TangentialScheme::standard, CoulombLimit::spring_only>(batch, count, law, history_dt_s);
       else
-        contact_batch<Pair, TangentialScheme::standard, CoulombLimit::total_force>(batch, count, law, history_dt_s);
+        contact_batch<Law, TangentialScheme::standard, CoulombLimit::total_force>(batch, count, law, history_dt_s);
     }
     for (std::size_t c = 0; c < count; ++c)
       deposit(batch.pair[c], {batch.hx[c], batch.hy[c], batch.hz[c]}, {batch.fx[c], batch.fy[c], batch.fz[c]},
@@ -905,11 +877,11 @@ void Simulation::Impl::pair_forces(const std::vector<Pair>& table, double histor
   for (std::size_t k = pair_cut_[me]; k < pair_cut_[me + 1]; ++k)
     visit(k, static_cast<std::uint32_t>(k), hist + k, touching[k]);
   if (count > 0) flush();
-  finish_particles(table, history_dt_s, kick);
+  finish_particles<Law>(table, history_dt_s, kick);
 }
 
-template <class Pair>
-void Simulation::Impl::finish_particles(const std::vector<Pair>& table, double history_dt_s, bool kick) {
+template <class Law>
+void Simulation::Impl::finish_particles(const std::vector<typename Law::Pair>& table, double history_dt_s, bool kick) {
   Vec3* x = particles_.position_m.data();
   Vec3* v = particles_.velocity_m_s.data();
   Vec3* w = particles_.angular_velocity_rad_s.data();
@@ -928,7 +900,7 @@ void Simulation::Impl::finish_particles(const std::vector<Pair>& table, double h
   Vec3* wall_hist = wall_history_.data();
   Vec3* wall_f = wall_force_on_particle_.data();
   std::uint8_t* wall_touching = wall_touching_.data();
-  const Pair* laws = table.data();
+  const typename Law::Pair* laws = table.data();
   const std::size_t nm = material_count_;
   const Vec3 g = config_.gravity_m_s2;
   const double half_dt = 0.5 * config_.dt_s;
@@ -958,7 +930,8 @@ void Simulation::Impl::finish_particles(const std::vector<Pair>& table, double h
       const contact::ContactGeometry geo = contact::sphere_wall_geometry(sp, planes[wi]);
       contact::update_tangential_history(wall_hist[slot], geo.tangential_velocity_m_s, history_dt_s,
                                          geo.velocity_normal, geo.normal, scheme);
-      const contact::ContactForces c = law_force(laws[mat[p] * nm + walls[wi].material], geo, wall_hist[slot]);
+      const contact::ContactForces c =
+          contact::force_in_contact<Law>(laws[mat[p] * nm + walls[wi].material], geo, wall_hist[slot]);
       wall_f[slot] = c.force_on_i_n;
       wall_touching[slot] = 1;
       f += c.force_on_i_n;
@@ -980,11 +953,12 @@ void Simulation::Impl::finish_particles(const std::vector<Pair>& table, double h
 }
 
 void Simulation::Impl::forces(double history_dt_s, bool kick) {
-  if (config_.model == ContactModel::hertz_mindlin) {
-    pair_forces(hertz_pairs_, history_dt_s, kick);
-  } else {
-    pair_forces(linear_pairs_, history_dt_s, kick);
-  }
+  // The law's table, visited once: inside, every loop is the law's own instantiation.
+  std::visit(
+      [&](const auto& table) {
+        pair_forces<typename std::decay_t<decltype(table)>::law>(table.pairs, history_dt_s, kick);
+      },
+      pair_table_);
 }
 
 int Simulation::Impl::step_team() const noexcept {
@@ -1145,7 +1119,7 @@ void Simulation::Impl::check_energy() {
       << config_.blowup_window_steps << " steps before; fastest particle " << order_[fastest] << " at |v| = " << std::sqrt(v2)
       << " m/s, position " << format_vec(particles_.position_m[fastest]) << ". The time step " << config_.dt_s
       << " s is probably too large (largest safe value "
-      << largest_safe_time_step(time_report_, guard_fraction(config_), config_.model == ContactModel::linear) << " s).";
+      << largest_safe_time_step(time_report_, guard_fraction(config_)) << " s).";
     throw std::runtime_error(s.str());
   }
   window_reference_j_ = std::max({ke, elastic_energy(), energy_floor_j()});
@@ -1159,7 +1133,7 @@ void Simulation::Impl::throw_non_finite(std::size_t p) const {
     << format_vec(particles_.velocity_m_s[p]) << ", angular velocity " << format_vec(particles_.angular_velocity_rad_s[p])
     << ", force " << format_vec(particles_.force_n[p]) << ". The time step " << config_.dt_s
     << " s is probably too large (largest safe value "
-    << largest_safe_time_step(time_report_, guard_fraction(config_), config_.model == ContactModel::linear) << " s).";
+    << largest_safe_time_step(time_report_, guard_fraction(config_)) << " s).";
   throw std::runtime_error(s.str());
 }
 
@@ -1293,32 +1267,41 @@ Vec3 Simulation::Impl::momentum() const noexcept {
 }
 
 double Simulation::Impl::elastic_energy() const noexcept {
-  const bool linear = config_.model == ContactModel::linear;
-  const double kn = config_.linear_normal_stiffness_n_m;
-  const auto& x = particles_.position_m;
-  const auto& r = particles_.radius_m;
-  const auto& mat = particles_.material;
-  auto energy = [&](double e_star, double r_star, double delta) {
-    if (linear) return 0.5 * kn * delta * delta;
-    return (8.0 / 15.0) * e_star * std::sqrt(r_star) * delta * delta * std::sqrt(delta);
-  };
-  double u = 0.0;
-  const auto pi = neighbors_.first();
-  const auto pj = neighbors_.neighbors();
-  for (std::size_t k = 0; k < neighbors_.pair_count(); ++k) {
-    const std::uint32_t i = pi[k], j = pj[k];
-    const double delta = r[i] + r[j] - norm(image_(x[j] - x[i]));
-    if (delta > 0.0)
-      u += energy(hertz_pairs_[mat[i] * material_count_ + mat[j]].effective_modulus_pa,
-                  contact::effective_radius(r[i], r[j]), delta);
-  }
-  for (std::size_t i = 0; i < particles_.size(); ++i) {
-    for (const Wall& w : walls_) {
-      const double delta = r[i] - dot(x[i] - plane_of(w).point_m, wall_normal(w));
-      if (delta > 0.0) u += energy(hertz_pairs_[mat[i] * material_count_ + w.material].effective_modulus_pa, r[i], delta);
-    }
-  }
-  return u;
+  return std::visit(
+      [&](const auto& table) {
+        using Law = typename std::decay_t<decltype(table)>::law;
+        const auto& x = particles_.position_m;
+        const auto& r = particles_.radius_m;
+        const auto& mat = particles_.material;
+        const auto* laws = table.pairs.data();
+        double u = 0.0;
+        const auto pi = neighbors_.first();
+        const auto pj = neighbors_.neighbors();
+        for (std::size_t k = 0; k < neighbors_.pair_count(); ++k) {
+          const std::uint32_t i = pi[k], j = pj[k];
+          const double delta = r[i] + r[j] - norm(image_(x[j] - x[i]));
+          if (delta > 0.0)
+            u += Law::elastic_energy_j(laws[mat[i] * material_count_ + mat[j]], contact::effective_radius(r[i], r[j]), delta);
+        }
+        for (std::size_t i = 0; i < particles_.size(); ++i) {
+          for (const Wall& w : walls_) {
+            const double delta = r[i] - dot(x[i] - plane_of(w).point_m, wall_normal(w));
+            if (delta > 0.0) u += Law::elastic_energy_j(laws[mat[i] * material_count_ + w.material], r[i], delta);
+          }
+        }
+        return u;
+      },
+      pair_table_);
+}
+
+double Simulation::Impl::elastic_normal_force_n(std::uint32_t material_a, std::uint32_t material_b, double r_star_m,
+                                                double overlap_m) const noexcept {
+  return std::visit(
+      [&](const auto& table) {
+        using Law = typename std::decay_t<decltype(table)>::law;
+        return Law::elastic_force_n(table.pairs[material_a * material_count_ + material_b], r_star_m, overlap_m);
+      },
+      pair_table_);
 }
 
 ContactStatistics Simulation::Impl::contact_statistics() const noexcept {
@@ -1454,6 +1437,10 @@ double Simulation::time_s() const noexcept { return impl_->time_s(); }
 const TimeStepReport& Simulation::time_step_report() const noexcept { return impl_->time_step_report(); }
 KineticEnergy Simulation::kinetic_energy() const noexcept { return impl_->kinetic_energy(); }
 double Simulation::elastic_energy() const noexcept { return impl_->elastic_energy(); }
+double Simulation::elastic_normal_force_n(std::uint32_t material_a, std::uint32_t material_b, double r_star_m,
+                                          double overlap_m) const noexcept {
+  return impl_->elastic_normal_force_n(material_a, material_b, r_star_m, overlap_m);
+}
 Vec3 Simulation::momentum() const noexcept { return impl_->momentum(); }
 ContactStatistics Simulation::contact_statistics() const noexcept { return impl_->contact_statistics(); }
 Vec3 Simulation::wall_force(std::size_t w) const noexcept { return impl_->wall_force(w); }

@@ -84,6 +84,8 @@ class Simulation::Impl {
 
   KineticEnergy kinetic_energy() const noexcept;
   double elastic_energy() const noexcept;
+  double elastic_normal_force_n(std::uint32_t material_a, std::uint32_t material_b, double r_star_m,
+                                double overlap_m) const noexcept;
   Vec3 momentum() const noexcept;  // sum m v over moving particles
   ContactStatistics contact_statistics() const noexcept;
   Vec3 wall_force(std::size_t w) const noexcept;
@@ -111,12 +113,12 @@ class Simulation::Impl {
   void refresh_neighbours();          // one thread (and the rebuild's tasks): sort, rebuild
   void forces(double history_dt_s, bool kick);
   // The pair loops of this thread (its incoming pairs, its rows), then its particles finished.
-  template <class Pair>
-  void pair_forces(const std::vector<Pair>& table, double history_dt_s, bool kick);
+  template <class Law>
+  void pair_forces(const std::vector<typename Law::Pair>& table, double history_dt_s, bool kick);
   // Walls, the force and torque, the kick and the finiteness test of this thread's moving
   // particles, their pair sums complete.
-  template <class Pair>
-  void finish_particles(const std::vector<Pair>& table, double history_dt_s, bool kick);
+  template <class Law>
+  void finish_particles(const std::vector<typename Law::Pair>& table, double history_dt_s, bool kick);
   void resize_pair_arrays();
   void reset_thread_slots(int team);
   std::size_t first_non_finite() const noexcept;
@@ -136,8 +138,9 @@ class Simulation::Impl {
   TimeStepReport time_report_;
 
   std::size_t material_count_ = 0;
-  std::vector<contact::HertzMindlinPair> hertz_pairs_;  // [material_i * M + material_j]
-  std::vector<contact::LinearPair> linear_pairs_;
+  // The law's pairs, [material_i * M + material_j] (the law of config_.law); forces() visits it
+  // once and runs the pair loops as templates on the law.
+  contact::PairTables pair_table_;
   std::vector<std::uint32_t> mobile_;  // indices of particles that move
   std::vector<double> contact_mass_;   // m, +inf for frozen
   std::vector<double> inv_mass_;

@@ -6,7 +6,10 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <span>
 #include <unordered_map>
+#include <utility>
+#include <variant>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -40,6 +43,10 @@ class Reader : public detail::TomlReader {
   // One of `allowed`; returns its index (the fallback when absent, else it is required).
   std::size_t choice(const toml::table& t, const std::string& where, std::string_view key,
                      std::initializer_list<std::string_view> allowed, std::optional<std::size_t> fallback) const {
+    return choice(t, where, key, detail::as_span(allowed), fallback);
+  }
+  std::size_t choice(const toml::table& t, const std::string& where, std::string_view key,
+                     std::span<const std::string_view> allowed, std::optional<std::size_t> fallback) const {
     if (t.get(key) == nullptr) {
       if (fallback) return *fallback;
       missing(t, where, key);
@@ -329,13 +336,66 @@ void read_particles(const Reader& rd, const toml::table& root, SceneConfig& s, c
   if (P.size() == 0) rd.fail(n, "particles", "the blocks give no particles");
 }
 
+// Calls f.template operator()<Law>() for every registered law, in registration order.
+template <class F>
+void for_each_law(F&& f) {
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (f.template operator()<typename std::variant_alternative_t<I, contact::PairTables>::law>(), ...);
+  }(std::make_index_sequence<contact::ContactLaws::size>{});
+}
+
+// contact_model (default: the first registered law) and the chosen law's parameters; a key of
+// another law's is refused, naming the laws it belongs to.
+contact::LawParameters read_law(const Reader& rd, const toml::table& t, const std::string& w) {
+  const auto& names = contact::ContactLaws::names;
+  const std::size_t chosen = rd.choice(t, w, "contact_model", std::span<const std::string_view>(names), 0);
+  contact::LawParameters out;
+  std::size_t index = 0;
+  for_each_law([&]<class Law>() {
+    if (index++ != chosen) return;
+    typename Law::Parameters q{};
+    for (const auto& p : Law::parameter_keys) {
+      if (p.required) q.*p.member = rd.positive(t, w, p.key);
+      else if (t.get(p.key) != nullptr) q.*p.member = rd.positive(t, w, p.key);
+    }
+    if (const std::string problem = Law::validate(q); !problem.empty()) rd.fail(t.get("contact_model"), w, problem);
+    out = q;
+  });
+  // Keys of the other laws that the chosen one does not take.
+  for_each_law([&]<class Law>() {
+    for (const auto& p : Law::parameter_keys) {
+      const toml::node* n = t.get(p.key);
+      if (n == nullptr) continue;
+      bool taken = false;
+      std::string owners;
+      std::size_t i = 0;
+      for_each_law([&]<class Other>() {
+        for (const auto& o : Other::parameter_keys) {
+          if (o.key != p.key) continue;
+          if (i == chosen) taken = true;
+          owners += (owners.empty() ? "" : " or ") + fmt::format("\"{}\"", Other::name);
+        }
+        ++i;
+      });
+      if (!taken) rd.fail(n, detail::dotted(w, p.key), "only for contact_model = " + owners);
+    }
+  });
+  return out;
+}
+
 void read_simulation(const Reader& rd, const toml::table& root, SceneConfig& s) {
   const toml::node* n = root.get("simulation");
   if (n == nullptr) rd.fail(nullptr, "simulation", "required table [simulation] missing (it needs at least dt and steps or time)");
   const auto& t = rd.table(*n, "simulation");
   const std::string w = "simulation";
-  rd.check_keys(t, w, {"dt", "steps", "time", "gravity", "contact_model", "k_n", "k_t", "tangential_scheme", "skin", "seed",
-                       "max_time_step_fraction"});
+  // The keys of [simulation]: the engine's, then every registered law's parameters (contact/laws.hpp).
+  std::vector<std::string_view> keys{"dt", "steps", "time", "gravity", "contact_model", "tangential_scheme", "skin", "seed",
+                                     "max_time_step_fraction"};
+  for_each_law([&]<class Law>() {
+    for (const auto& p : Law::parameter_keys)
+      if (std::find(keys.begin(), keys.end(), p.key) == keys.end()) keys.push_back(p.key);
+  });
+  rd.check_keys(t, w, keys);
   auto& c = s.config;
   c.dt_s = rd.positive(t, w, "dt");
   const auto steps = rd.integer(t, w, "steps", 0);
@@ -345,15 +405,7 @@ void read_simulation(const Reader& rd, const toml::table& root, SceneConfig& s) 
   if (time && !(*time >= 0.0)) rd.fail(t.get("time"), "simulation.time", "must be >= 0");
   s.steps = steps ? static_cast<std::size_t>(*steps) : static_cast<std::size_t>(std::llround(*time / c.dt_s));
   c.gravity_m_s2 = rd.vec3(t, w, "gravity").value_or(Vec3{});
-  c.model = rd.choice(t, w, "contact_model", {"hertz_mindlin", "linear"}, 0) == 0 ? dem::ContactModel::hertz_mindlin
-                                                                                     : dem::ContactModel::linear;
-  if (c.model == dem::ContactModel::linear) {
-    c.linear_normal_stiffness_n_m = rd.positive(t, w, "k_n");
-    if (t.get("k_t") != nullptr) c.linear_tangential_stiffness_n_m = rd.positive(t, w, "k_t");
-  } else {
-    for (auto k : {"k_n", "k_t"})
-      if (t.get(k) != nullptr) rd.fail(t.get(k), detail::dotted(w, k), "only for contact_model = \"linear\"");
-  }
+  c.law = read_law(rd, t, w);
   c.scheme = rd.choice(t, w, "tangential_scheme", {"synchronized", "standard"}, 0) == 0
                  ? contact::TangentialScheme::synchronized
                  : contact::TangentialScheme::standard;

@@ -10,6 +10,7 @@
 #include <initializer_list>
 #include <iterator>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,10 +22,13 @@
 
 namespace poresift::io::detail {
 
-inline std::string join_allowed(std::initializer_list<std::string_view> items) {
+inline std::string join_allowed(std::span<const std::string_view> items) {
   std::string s;
   for (auto it : items) s += (s.empty() ? "" : ", ") + std::string(it);
   return s;
+}
+inline std::span<const std::string_view> as_span(std::initializer_list<std::string_view> items) {
+  return {items.begin(), items.size()};
 }
 
 inline std::string dotted(const std::string& where, std::string_view key) {
@@ -44,6 +48,9 @@ class TomlReader {
 
   // Refuses keys not in `allowed` (most likely a typo), at the line of the unknown key.
   void check_keys(const toml::table& t, const std::string& where, std::initializer_list<std::string_view> allowed) const {
+    check_keys(t, where, as_span(allowed));
+  }
+  void check_keys(const toml::table& t, const std::string& where, std::span<const std::string_view> allowed) const {
     for (auto&& [k, v] : t) {
       if (std::find(allowed.begin(), allowed.end(), k.str()) != allowed.end()) continue;
       throw InputError(file_, k.source().begin.line != 0 ? k.source().begin.line : v.source().begin.line,
@@ -154,6 +161,10 @@ class TomlReader {
   // One of `allowed` (its index), or nullopt when absent.
   std::optional<std::size_t> choice(const toml::table& t, const std::string& where, std::string_view key,
                                     std::initializer_list<std::string_view> allowed) const {
+    return choice(t, where, key, as_span(allowed));
+  }
+  std::optional<std::size_t> choice(const toml::table& t, const std::string& where, std::string_view key,
+                                    std::span<const std::string_view> allowed) const {
     const toml::node* n = t.get(key);
     if (n == nullptr) return std::nullopt;
     const auto* s = n->as_string();

@@ -297,7 +297,7 @@ CompressionResult compress_bed(const CompressionOptions& o, const ProgressCallba
   }
   dem::SimulationConfig config;
   config.dt_s = compression_time_step(o, d_min, overlap_est, D);
-  config.model = dem::ContactModel::hertz_mindlin;
+  config.law = contact::HertzMindlinLaw::Parameters{};
   config.skin_m = o.skin_over_D * D;
   config.max_time_step_fraction = std::numeric_limits<double>::infinity();
   config.threads = o.threads;

@@ -3,23 +3,17 @@
 #include <algorithm>
 #include <cmath>
 
-#include "poresift/contact/hertz.hpp"
 #include "poresift/contact/material.hpp"
 
 namespace poresift::packing {
 
 namespace {
 
-// The elastic normal force of the simulation's law at overlap delta > 0.
+// The elastic normal force of the simulation's law at overlap delta > 0 (the law says it).
 struct ElasticLaw {
   const dem::Simulation& sim;
-  bool linear;
-  double k_n;
   double force(std::uint32_t mat_i, std::uint32_t mat_j, double r_star, double delta) const noexcept {
-    if (linear) return k_n * delta;
-    const auto& m = sim.materials();
-    const double e_star = contact::effective_modulus(contact::elastic(m[mat_i]), contact::elastic(m[mat_j]));
-    return contact::hertz_force(e_star, r_star, delta);
+    return sim.elastic_normal_force_n(mat_i, mat_j, r_star, delta);
   }
 };
 
@@ -51,7 +45,7 @@ EquilibriumMeasures measure_equilibrium(const dem::Simulation& sim) {
   EquilibriumMeasures e;
   e.kinetic_energy_j = sim.kinetic_energy().total();
   e.elastic_energy_j = sim.elastic_energy();
-  const ElasticLaw law{sim, sim.config().model == dem::ContactModel::linear, sim.config().linear_normal_stiffness_n_m};
+  const ElasticLaw law{sim};
   const auto& p = sim.particles();
   const auto& x = p.position_m;
   const auto& r = p.radius_m;

@@ -165,8 +165,7 @@ ProtocolResult settle_bed(const SettlingOptions& o, const ProgressCallback& prog
     dem::SimulationConfig config;
     config.dt_s = settling_time_step(o, stage);
     config.gravity_m_s2 = {0.0, 0.0, -o.gravity_m_s2};
-    config.model = dem::ContactModel::linear;
-    config.linear_normal_stiffness_n_m = stage.normal_stiffness_n_m;
+    config.law = contact::LinearLaw::Parameters{.normal_stiffness_n_m = stage.normal_stiffness_n_m};
     config.skin_m = o.skin_over_D * D;
     config.max_time_step_fraction = 1.001 * stage.time_step_fraction;
     config.threads = o.threads;

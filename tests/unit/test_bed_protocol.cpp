@@ -39,8 +39,7 @@ dem::Simulation column(std::size_t n, double k, double restitution, const std::v
     p.add({0.01, 0.01, r + 2.0 * r * static_cast<double>(i) - 1e-6 + dz}, r, dem::sphere_mass(r, 2500.0), 0);
   }
   dem::SimulationConfig c;
-  c.model = dem::ContactModel::linear;
-  c.linear_normal_stiffness_n_m = k;
+  c.law = contact::LinearLaw::Parameters{.normal_stiffness_n_m = k};
   c.gravity_m_s2 = {0.0, 0.0, -9.81};
   c.dt_s = 0.1 * dem::linear_contact_time(0.5 * dem::sphere_mass(r, 2500.0), k);
   c.skin_m = 1e-3;
@@ -135,8 +134,7 @@ TEST(BedEquilibrium, SphereOnTheFloorIsBalancedAndARattler) {
   dem::Particles p;
   p.add({0.01, 0.01, r - m * 9.81 / k}, r, m, 0);
   dem::SimulationConfig c;
-  c.model = dem::ContactModel::linear;
-  c.linear_normal_stiffness_n_m = k;
+  c.law = contact::LinearLaw::Parameters{.normal_stiffness_n_m = k};
   c.gravity_m_s2 = {0.0, 0.0, -9.81};
   c.dt_s = 1e-5;
   c.skin_m = 1e-3;

@@ -50,19 +50,19 @@ TEST(DemTimeStep, GuardRefusesWithTheLargestSafeValue) {
   TimeStepReport rep;
   rep.rayleigh_time_s = t_r;
   rep.rayleigh_particle = 7;
-  EXPECT_NO_THROW(check_time_step(0.2 * t_r, rep, 0.2, false));
-  EXPECT_NEAR(largest_safe_time_step(rep, 0.2, false), 1.973362e-5, 1e-10);
+  EXPECT_NO_THROW(check_time_step(0.2 * t_r, rep, 0.2));
+  EXPECT_NEAR(largest_safe_time_step(rep, 0.2), 1.973362e-5, 1e-10);
   try {
-    check_time_step(5e-5, rep, 0.2, false);
+    check_time_step(5e-5, rep, 0.2);
     FAIL() << "dt = 5e-5 s was accepted";
   } catch (const std::invalid_argument& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("largest safe value is 1.973e-05 s"), std::string::npos) << msg;
     EXPECT_NE(msg.find("particle 7"), std::string::npos) << msg;
   }
-  EXPECT_THROW(check_time_step(0.0, rep, 0.2, false), std::invalid_argument);
+  EXPECT_THROW(check_time_step(0.0, rep, 0.2), std::invalid_argument);
   // A larger fraction is accepted when configured.
-  EXPECT_NO_THROW(check_time_step(5e-5, rep, 0.6, false));
+  EXPECT_NO_THROW(check_time_step(5e-5, rep, 0.6));
 }
 
 TEST(DemTimeStep, SimulationAppliesTheGuard) {

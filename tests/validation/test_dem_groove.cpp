@@ -125,9 +125,7 @@ Groove lammps_deck() {
   SimulationConfig& c = g.config;
   c.gravity_m_s2 = {0, 0, -9.81};
   c.skin_m = 0.0005;
-  c.model = ContactModel::linear;
-  c.linear_normal_stiffness_n_m = 1e4;
-  c.linear_tangential_stiffness_n_m = 8235;
+  c.law = contact::LinearLaw::Parameters{.normal_stiffness_n_m = 1e4, .tangential_stiffness_n_m = 8235};
   c.limit_force = false;                               // no limit_damping in the deck
   c.tangential_damping = false;                        // linear_history 8235 0 0.5: x_gamma,t = 0
   c.coulomb_limit = contact::CoulombLimit::total_force;  // LAMMPS pair granular

@@ -21,10 +21,15 @@
 //   spring part as LIGGGHTS does (CoulombLimit::spring_only) or to the total
 //   (CoulombLimit::total_force, LAMMPS pair granular).
 //   The elastic part k_n delta = (4/3) E* sqrt(r*) delta^(3/2) is hertz.hpp's hertz_force.
+#include <array>
 #include <cmath>
+#include <limits>
+#include <string>
+#include <string_view>
 
 #include "poresift/contact/contact_geometry.hpp"
 #include "poresift/contact/hertz.hpp"
+#include "poresift/contact/law.hpp"
 #include "poresift/contact/material.hpp"
 #include "poresift/contact/rolling.hpp"
 #include "poresift/contact/tangential_history.hpp"
@@ -126,5 +131,38 @@ inline ContactForces hertz_mindlin_force(const HertzMindlinPair& p, const Contac
   }
   return hertz_mindlin_force_in_contact(p, g, xi_m);
 }
+
+// The law as the engines see it (contact/law.hpp; registered in contact/laws.hpp). Everything
+// comes from the materials: no parameters of its own.
+struct HertzMindlinLaw {
+  static constexpr std::string_view name = "hertz_mindlin";
+  struct Parameters {
+    using law = HertzMindlinLaw;
+  };
+  static constexpr std::array<ParameterKey<Parameters>, 0> parameter_keys{};
+  using Pair = HertzMindlinPair;
+
+  static std::string validate(const Parameters&) { return {}; }
+  static Pair make_pair(const Material& a, const Material& b, const Parameters&, const LawOptions& o) noexcept {
+    Pair p = make_hertz_mindlin_pair(a, b, o.coulomb_limit);
+    p.limit_force = o.limit_force;
+    p.tangential_damping = o.tangential_damping;
+    return p;
+  }
+  static ContactCoefficients coefficients(const Pair& p, const ContactGeometry& g) noexcept {
+    return hertz_mindlin_coefficients(p, g);
+  }
+  // (4/3) E* sqrt(r*) delta^(3/2) (hertz.hpp) and its integral (8/15) E* sqrt(r*) delta^(5/2).
+  static double elastic_force_n(const Pair& p, double r_star_m, double overlap_m) noexcept {
+    return hertz_force(p.effective_modulus_pa, r_star_m, overlap_m);
+  }
+  static double elastic_energy_j(const Pair& p, double r_star_m, double overlap_m) noexcept {
+    return (8.0 / 15.0) * p.effective_modulus_pa * std::sqrt(r_star_m) * overlap_m * overlap_m * std::sqrt(overlap_m);
+  }
+  // Waves in the solid set the step (dem/timestep.hpp): the Rayleigh time, not a contact time.
+  static constexpr TimeStepBasis time_step_basis = TimeStepBasis::rayleigh;
+  static constexpr std::string_view contact_time_name = "Rayleigh time";
+  static double contact_time_s(const Pair&, double, double) noexcept { return std::numeric_limits<double>::infinity(); }
+};
 
 }  // namespace poresift::contact

@@ -17,9 +17,14 @@
 // underdamped oscillator with damping ratio -beta: e = exp(-pi zeta / sqrt(1 - zeta^2)));
 // with the clamp the separation starts slightly earlier (F_n = 0 at delta > 0) and the
 // measured e is slightly larger (tests/validation/test_contact_single.cpp measures it).
+#include <array>
 #include <cmath>
+#include <numbers>
+#include <string>
+#include <string_view>
 
 #include "poresift/contact/contact_geometry.hpp"
+#include "poresift/contact/law.hpp"
 #include "poresift/contact/material.hpp"
 #include "poresift/contact/rolling.hpp"
 #include "poresift/contact/tangential_history.hpp"
@@ -94,5 +99,46 @@ inline ContactForces linear_force(const LinearPair& p, const ContactGeometry& g,
   }
   return linear_force_in_contact(p, g, xi_m);
 }
+
+// The law as the engines see it (contact/law.hpp; registered in contact/laws.hpp).
+struct LinearLaw {
+  static constexpr std::string_view name = "linear";
+  struct Parameters {
+    using law = LinearLaw;
+    double normal_stiffness_n_m = 0.0;       // k_n, > 0
+    double tangential_stiffness_n_m = -1.0;  // k_t; < 0: (2/7) k_n
+  };
+  static constexpr std::array<ParameterKey<Parameters>, 2> parameter_keys{
+      {{"k_n", &Parameters::normal_stiffness_n_m, true}, {"k_t", &Parameters::tangential_stiffness_n_m, false}}};
+  using Pair = LinearPair;
+
+  static std::string validate(const Parameters& q) {
+    if (!(q.normal_stiffness_n_m > 0.0) || !std::isfinite(q.normal_stiffness_n_m))
+      return "the linear model needs linear_normal_stiffness_n_m > 0";
+    return {};
+  }
+  static Pair make_pair(const Material& a, const Material& b, const Parameters& q, const LawOptions& o) noexcept {
+    Pair p = make_linear_pair(a, b, q.normal_stiffness_n_m, q.tangential_stiffness_n_m, o.coulomb_limit);
+    p.limit_force = o.limit_force;
+    p.tangential_damping = o.tangential_damping;
+    return p;
+  }
+  static ContactCoefficients coefficients(const Pair& p, const ContactGeometry& g) noexcept {
+    return linear_coefficients(p, g);
+  }
+  static double elastic_force_n(const Pair& p, double, double overlap_m) noexcept {
+    return p.normal_stiffness_n_m * overlap_m;
+  }
+  static double elastic_energy_j(const Pair& p, double, double overlap_m) noexcept {
+    return 0.5 * p.normal_stiffness_n_m * overlap_m * overlap_m;
+  }
+  // The stiffness is k_n, not E: the guard takes a fraction of the undamped contact time
+  // pi sqrt(m*/k_n) (a margin of about 3 to velocity Verlet's limit 2 sqrt(m*/k_n) at 0.2).
+  static constexpr TimeStepBasis time_step_basis = TimeStepBasis::contact_time;
+  static constexpr std::string_view contact_time_name = "linear contact time pi sqrt(m*/k_n)";
+  static double contact_time_s(const Pair& p, double m_star_kg, double) noexcept {
+    return std::numbers::pi * std::sqrt(m_star_kg / p.normal_stiffness_n_m);
+  }
+};
 
 }  // namespace poresift::contact

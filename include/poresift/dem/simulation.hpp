@@ -1,6 +1,6 @@
 #pragma once
-// The DEM engine: spheres, plane walls, a periodic or bounded box, Hertz-Mindlin or linear
-// contacts (poresift::contact), integrated by velocity Verlet with rotations.
+// The DEM engine: spheres, plane walls, a periodic or bounded box, contacts by any law registered
+// in contact/laws.hpp, integrated by velocity Verlet with rotations.
 //
 // One step (LAMMPS/LIGGGHTS fix nve/sphere + pair gran, HOOMD "small operations"):
 //   1. half kick    v += (dt/2) F/m,  w += (dt/2) T/I          (moving particles only)
@@ -45,8 +45,7 @@
 #include <vector>
 
 #include "poresift/bed/bed.hpp"
-#include "poresift/contact/hertz_mindlin.hpp"
-#include "poresift/contact/linear.hpp"
+#include "poresift/contact/laws.hpp"
 #include "poresift/contact/material.hpp"
 #include "poresift/contact/tangential_history.hpp"
 #include "poresift/dem/neighbor_list.hpp"
@@ -57,21 +56,19 @@
 
 namespace poresift::dem {
 
-enum class ContactModel { hertz_mindlin, linear };
-
 struct SimulationConfig {
   double dt_s = 0.0;
   Vec3 gravity_m_s2{};
   contact::TangentialScheme scheme = contact::TangentialScheme::synchronized;
-  ContactModel model = ContactModel::hertz_mindlin;
-  double linear_normal_stiffness_n_m = 0.0;       // k_n (linear model only; > 0)
-  double linear_tangential_stiffness_n_m = -1.0;  // k_t; < 0: (2/7) k_n (linear.hpp)
+  // The contact law and its parameters: any law registered in contact/laws.hpp, e.g.
+  // contact::LinearLaw::Parameters{k_n, k_t}. Hertz-Mindlin by default.
+  contact::LawParameters law = contact::HertzMindlinLaw::Parameters{};
   double skin_m = 0.0;                            // Verlet skin, > 0
   bool limit_force = true;  // never attractive (docs/contact_laws.md: raises the effective e at low e)
   contact::CoulombLimit coulomb_limit = contact::CoulombLimit::spring_only;  // LIGGGHTS 3.8
   bool tangential_damping = true;                                           // LIGGGHTS default
-  // Time-step guard: dt <= fraction x smallest Rayleigh time (linear model: x smallest linear
-  // contact time); timestep.hpp. +inf disables it.
+  // Time-step guard: dt <= fraction x the law's reference time (the smallest Rayleigh time, or
+  // the smallest contact time of a spring law); timestep.hpp. +inf disables it.
   double max_time_step_fraction = 0.2;
   double impact_speed_m_s = 1.0;  // for the Hertz contact time in time_step_report()
   // Blow-up detection (see above). window 0 disables the energy test (NaN is always checked).
@@ -192,9 +189,13 @@ class Simulation {
 
   // Diagnostics, computed on demand from the current state (serial, fixed order).
   KineticEnergy kinetic_energy() const noexcept;
-  // Normal elastic energy of the contacts: Hertz (8/15) E* sqrt(r*) delta^(5/2) (the integral of
-  // hertz_force), linear k_n delta^2 / 2. Tangential springs are not included.
+  // Normal elastic energy of the contacts, as the law gives it (elastic_energy_j: Hertz
+  // (8/15) E* sqrt(r*) delta^(5/2), linear k_n delta^2 / 2). Tangential springs are not included.
   double elastic_energy() const noexcept;
+  // The law's elastic normal force at overlap delta > 0 of a contact between materials a and b
+  // (a wall's material for a wall) with effective radius r* (static checks; packing/equilibrium).
+  double elastic_normal_force_n(std::uint32_t material_a, std::uint32_t material_b, double r_star_m,
+                                double overlap_m) const noexcept;
   Vec3 momentum() const noexcept;  // sum m v over moving particles
   ContactStatistics contact_statistics() const noexcept;
   // The force the particles exert on wall w (N), from the last force evaluation.

@@ -14,14 +14,18 @@
 //   t_c = 2.8683 (m*^2 / (r* E*^2 v))^(1/5).
 // Linear spring (no damping): t_c = pi sqrt(m* / k_n).
 //
-// For the linear model the stiffness is k_n, not E, so the guard uses the linear contact time:
-// dt <= max_fraction * pi sqrt(m*_min / k_n) (a stability margin of about 3 to the velocity-
-// Verlet limit dt < 2 sqrt(m*/k_n) with the default fraction).
+// Which of these the guard takes its fraction of is the contact law's choice
+// (contact::ContactLaw::time_step_basis): the Rayleigh time for a law whose stiffness comes from
+// E (Hertz-Mindlin), or the law's own contact time (contact_time_s) for a spring law whose
+// stiffness is given (linear: dt <= max_fraction * pi sqrt(m*_min / k_n), a stability margin of
+// about 3 to the velocity-Verlet limit dt < 2 sqrt(m*/k_n) with the default fraction).
 #include <cstddef>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "poresift/contact/laws.hpp"
 #include "poresift/contact/material.hpp"
 #include "poresift/dem/particles.hpp"
 #include "poresift/dem/walls.hpp"
@@ -40,23 +44,31 @@ struct TimeStepReport {
   double rayleigh_time_s = 0.0;        // smallest T_R of the moving particles
   std::size_t rayleigh_particle = 0;   // which particle
   double hertz_time_s = 0.0;           // smallest Hertz t_c at the given impact speed (pairs and walls)
-  double linear_time_s = 0.0;          // smallest linear t_c (0: not the linear model)
   double impact_speed_m_s = 0.0;
+  // What the guard uses, as the law says: the Rayleigh time above, or the smallest of the law's
+  // contact times (contact_time_s, named contact_time_name) over the contacts considered.
+  contact::TimeStepBasis basis = contact::TimeStepBasis::rayleigh;
+  double contact_time_s = 0.0;
+  std::string_view contact_time_name;
 };
 
 // The estimates for the particles present. Hertz times: for each pair of materials of moving
 // particles (and each material with each wall's material, and a moving material with a frozen
 // one), the contact of the smallest spheres of each: t_c grows with r (t_c ~ r at a given v),
-// so these are the smallest. normal_stiffness_n_m > 0 adds the linear contact time.
+// so these are the smallest. The law's contact times are taken over the same contacts, from the
+// pairs of `laws` ([material_i * M + material_j], the engine's table); without it, the guard's
+// basis is the Rayleigh time (Hertz-Mindlin).
+TimeStepReport estimate_time_step(const Particles& particles, std::span<const contact::Material> materials,
+                                  std::span<const Wall> walls, double impact_speed_m_s);
 TimeStepReport estimate_time_step(const Particles& particles, std::span<const contact::Material> materials,
                                   std::span<const Wall> walls, double impact_speed_m_s,
-                                  double normal_stiffness_n_m = 0.0);
+                                  const contact::PairTables& laws);
 
-// The largest dt the guard accepts: max_fraction * (linear t_c if linear, else T_R).
-double largest_safe_time_step(const TimeStepReport& report, double max_fraction, bool linear_model) noexcept;
+// The largest dt the guard accepts: max_fraction * (the report's basis: T_R or the law's t_c).
+double largest_safe_time_step(const TimeStepReport& report, double max_fraction) noexcept;
 
 // Throws std::invalid_argument if dt > largest_safe_time_step, with a message giving dt, the
 // limit, and what it comes from.
-void check_time_step(double dt_s, const TimeStepReport& report, double max_fraction, bool linear_model);
+void check_time_step(double dt_s, const TimeStepReport& report, double max_fraction);
 
 }  // namespace poresift::dem
