@@ -47,6 +47,7 @@ poresift_test_tier(validation
   validation/test_bed_statistics.cpp
   validation/test_descartes.cpp
   validation/test_contact_single.cpp
+  validation/test_hooke_viscous.cpp
   validation/test_dem_benchmarks.cpp
   validation/test_dem_groove.cpp
   validation/test_dem_servo.cpp

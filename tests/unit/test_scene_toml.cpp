@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <variant>
 
 #include "poresift/io/scene_toml.hpp"
 
@@ -176,4 +177,40 @@ TEST(SceneToml, MissingPiecesAreNamed) {
   } catch (const io::InputError& e) {
     EXPECT_EQ(e.file, "scene.toml");
   }
+}
+
+// contact_model is any law registered in contact/laws.hpp, with the keys that law declares.
+TEST(SceneToml, ContactModelIsARegisteredLawWithItsKeys) {
+  const auto parsed = [](const std::string& keys) {
+    return io::parse_scene_toml(edit("gravity = [0, 0, -9.81]", "gravity = [0, 0, -9.81]\n" + keys), "scene.toml");
+  };
+  EXPECT_EQ(contact::law_name(parsed("").config.law), "hertz_mindlin");
+  const auto linear = parsed("contact_model = \"linear\"\nk_n = 1e4");
+  ASSERT_EQ(contact::law_name(linear.config.law), "linear");
+  EXPECT_EQ(std::get<contact::LinearLaw::Parameters>(linear.config.law).normal_stiffness_n_m, 1e4);
+  EXPECT_EQ(std::get<contact::LinearLaw::Parameters>(linear.config.law).tangential_stiffness_n_m, -1.0);
+  const auto hooke = parsed("contact_model = \"hooke_viscous\"\nk_n = 2e4\ngamma_n = 0.05\nk_t = 5000");
+  ASSERT_EQ(contact::law_name(hooke.config.law), "hooke_viscous");
+  const auto& q = std::get<contact::HookeViscousLaw::Parameters>(hooke.config.law);
+  EXPECT_EQ(q.normal_stiffness_n_m, 2e4);
+  EXPECT_EQ(q.normal_damping_n_s_m, 0.05);
+  EXPECT_EQ(q.tangential_stiffness_n_m, 5000.0);
+
+  const auto message = [](const std::string& keys) {
+    try {
+      (void)io::parse_scene_toml(edit("gravity = [0, 0, -9.81]", "gravity = [0, 0, -9.81]\n" + keys), "scene.toml");
+    } catch (const io::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("not refused");
+  };
+  EXPECT_NE(message("k_n = 1e4").find("simulation.k_n: only for contact_model = \"linear\" or \"hooke_viscous\""),
+            std::string::npos)
+      << message("k_n = 1e4");
+  EXPECT_NE(message("contact_model = \"linear\"\nk_n = 1e4\ngamma_n = 1").find("only for contact_model = \"hooke_viscous\""),
+            std::string::npos);
+  EXPECT_NE(message("contact_model = \"hooke_viscous\"\nk_n = 1e4").find("simulation.gamma_n: required key missing"),
+            std::string::npos);
+  EXPECT_NE(message("contact_model = \"hooke\"").find("allowed: hertz_mindlin, linear, hooke_viscous"),
+            std::string::npos);
 }

@@ -6,12 +6,13 @@
 #include <string_view>
 
 #include "poresift/contact/hertz_mindlin.hpp"
+#include "poresift/contact/hooke_viscous.hpp"
 #include "poresift/contact/law.hpp"
 #include "poresift/contact/linear.hpp"
 
 namespace poresift::contact {
 
-using ContactLaws = LawList<HertzMindlinLaw, LinearLaw>;
+using ContactLaws = LawList<HertzMindlinLaw, LinearLaw, HookeViscousLaw>;
 
 // A configuration's choice of law with its parameters, and an engine's table of pairs.
 using LawParameters = ContactLaws::Parameters;

@@ -11,7 +11,10 @@
 //   steps = 20000                  # run length: exactly one of steps (integer >= 0) ...
 //   time = 0.1                     # ... or simulated time, s (steps = round(time / dt))
 //   gravity = [0, 0, -9.81]        # m/s^2 (default 0)
-//   contact_model = "hertz_mindlin" # or "linear" (then k_n, N/m, is required; k_t defaults to 2/7 k_n)
+//   contact_model = "hertz_mindlin" # or any other law registered in contact/laws.hpp, with its
+//                                  # keys (parameter_keys; a key of another law is refused):
+//                                  # "linear": k_n (N/m, required), k_t (default 2/7 k_n);
+//                                  # "hooke_viscous": k_n, gamma_n (N s/m, required), k_t
 //   k_n = 1e4
 //   k_t = 2857
 //   tangential_scheme = "synchronized"  # or "standard" (simulation.hpp)
