@@ -32,17 +32,6 @@ inline bool finite(const Vec3& v) noexcept { return std::isfinite(v.x) && std::i
 
 // Wraps one coordinate into [lo, lo + len): particles move far less than a box per step, so one
 // conditional shift suffices (then a guard for rounding onto hi).
-inline void wrap_coordinate(double& c, double lo, double len) noexcept {
-  if (c >= lo + len) {
-    c -= len;
-    if (c >= lo + len) c = lo + len * std::floor((c - lo) / len);  // a far jump (not in normal stepping)
-  } else if (c < lo) {
-    c += len;
-    if (c < lo) c -= len * std::floor((c - lo) / len);
-  }
-  if (c >= lo + len) c = lo;
-}
-
 std::string format_vec(const Vec3& v) {
   std::ostringstream s;
   s.precision(6);
@@ -639,9 +628,9 @@ void Simulation::Impl::drift() {
     w_half[p] = w[p] + (half_dt * inv_i[p]) * torque[p];
     Vec3& xp = x[p];
     xp += dt * v_half[p];
-    if (px) wrap_coordinate(xp.x, lo.x, len.x);
-    if (py) wrap_coordinate(xp.y, lo.y, len.y);
-    if (pz) wrap_coordinate(xp.z, lo.z, len.z);
+    if (px) bed::wrap_coordinate(xp.x, lo.x, len.x);
+    if (py) bed::wrap_coordinate(xp.y, lo.y, len.y);
+    if (pz) bed::wrap_coordinate(xp.z, lo.z, len.z);
     moved.add(image(xp - reference[p]), allowance2[p]);
   }
   slots_[static_cast<std::size_t>(omp_get_thread_num())].displacement = moved;

@@ -12,6 +12,7 @@
 #include <string>
 #include <utility>
 
+#include "poresift/bed/bed.hpp"
 #include "poresift/contact/contact_geometry.hpp"
 #include "poresift/contact/hertz.hpp"
 #include "poresift/dem/neighbor_list.hpp"
@@ -106,25 +107,6 @@ std::uint64_t splitmix64(std::uint64_t x) noexcept {
 }
 double unit(std::uint64_t h) noexcept { return static_cast<double>(h >> 11) * 0x1.0p-53; }
 
-// dem::Simulation's wrap_coordinate, the normal case (a fine moves far less than a box per
-// step), then its guard for rounding onto hi. Branch-free so that the drift vectorises.
-inline double wrap(double c, double lo, double hi, double len) noexcept {
-  c = c >= hi ? c - len : (c < lo ? c + len : c);
-  return c >= hi ? lo : c;
-}
-
-// dem::Simulation's wrap_coordinate, all of it.
-inline void wrap_exact(double& c, double lo, double len) noexcept {
-  if (c >= lo + len) {
-    c -= len;
-    if (c >= lo + len) c = lo + len * std::floor((c - lo) / len);
-  } else if (c < lo) {
-    c += len;
-    if (c < lo) c -= len * std::floor((c - lo) / len);
-  }
-  if (c >= lo + len) c = lo;
-}
-
 // The distance in doubles between the arrays of a structure of arrays for n entries: n rounded up
 // to whole cache lines, and to an odd number of them. At a power-of-two stride (256 fines: 2 KiB)
 // the arrays' first lines all fall into two sets of the L1 cache and evict each other (a
@@ -145,10 +127,11 @@ struct Periodic {
     if (d.y > half_y) d.y -= len_y; else if (d.y < -half_y) d.y += len_y;
     return d;
   }
-  // dem::Simulation's wrap of a position into the box on the two periodic axes.
+  // The wrap of a position into the box on the two periodic axes (bed::wrap_coordinate, the
+  // DEM's).
   void wrap(Vec3& x) const noexcept {
-    wrap_exact(x.x, lo_x, len_x);
-    wrap_exact(x.y, lo_y, len_y);
+    bed::wrap_coordinate(x.x, lo_x, len_x);
+    bed::wrap_coordinate(x.y, lo_y, len_y);
   }
 };
 
@@ -323,7 +306,8 @@ struct ContactSet {
   std::size_t padded(std::size_t n) const noexcept { return (n + kLanes - 1) / kLanes * kLanes; }
 };
 
-// Whether wrap() would not be wrap_exact for c: a move of more than a box length (or NaN).
+// Whether bed::wrap_coordinate_once would not be bed::wrap_coordinate for c: a move of more
+// than a box length (or NaN).
 PORESIFT_BODY bool beyond_one_wrap(double c, double lo, double hi, double len) noexcept {
   return !((c - len < hi) & (c + len >= lo));  // & rather than &&: no branch, so it vectorises
 }
@@ -377,10 +361,10 @@ PORESIFT_BODY void set_drift_body(ContactSet& cs, double dt, const Periodic& pb)
     double nx = x[p] + nvx * dt, ny = y[p] + nvy * dt;
     const double nz = z[p] + nvz * dt;
     still[p] = (nx == x[p]) & (ny == y[p]) & (nz == z[p]) ? 1.0 : 0.0;
-    // A move of more than a box length is left unwrapped for wrap_exact on the general path.
+    // A move of more than a box length is left unwrapped for bed::wrap_coordinate on the general path.
     const bool wild = beyond_one_wrap(nx, pr.lo_x, pr.hi_x, pr.len_x) | beyond_one_wrap(ny, pr.lo_y, pr.hi_y, pr.len_y);
-    nx = wild ? nx : wrap(nx, pr.lo_x, pr.hi_x, pr.len_x);
-    ny = wild ? ny : wrap(ny, pr.lo_y, pr.hi_y, pr.len_y);
+    nx = wild ? nx : bed::wrap_coordinate_once(nx, pr.lo_x, pr.hi_x, pr.len_x);
+    ny = wild ? ny : bed::wrap_coordinate_once(ny, pr.lo_y, pr.hi_y, pr.len_y);
     x[p] = nx;
     y[p] = ny;
     z[p] = nz;

@@ -2,6 +2,7 @@
 // A bed: a set of spheres in a box whose axes are each periodic or bounded. Stored as
 // structure-of-arrays, the layout the tessellation, neighbour search and fines engine all read.
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -26,6 +27,27 @@ struct Box {
 // The coordinate of v on axis 0, 1 or 2.
 constexpr double coordinate(const Vec3& v, int axis) noexcept { return axis == 0 ? v.x : (axis == 1 ? v.y : v.z); }
 constexpr double& coordinate(Vec3& v, int axis) noexcept { return axis == 0 ? v.x : (axis == 1 ? v.y : v.z); }
+
+// The periodic wrap of one coordinate into [lo, lo + len), as every engine steps it (the one
+// definition dem::Simulation's drift and percolation::FinesEngine share, so that their
+// trajectories agree bit for bit): one shift by len in the normal case, a floor for a far jump
+// (not in normal stepping), and the guard against rounding onto hi.
+inline void wrap_coordinate(double& c, double lo, double len) noexcept {
+  if (c >= lo + len) {
+    c -= len;
+    if (c >= lo + len) c = lo + len * std::floor((c - lo) / len);
+  } else if (c < lo) {
+    c += len;
+    if (c < lo) c -= len * std::floor((c - lo) / len);
+  }
+  if (c >= lo + len) c = lo;
+}
+// The normal case of wrap_coordinate alone, branch-free so that a drift loop vectorises: equal to
+// it for c within one box length of [lo, hi), hi = lo + len.
+inline double wrap_coordinate_once(double c, double lo, double hi, double len) noexcept {
+  c = c >= hi ? c - len : (c < lo ? c + len : c);
+  return c >= hi ? lo : c;
+}
 
 // Periodicity as text, "xy", "xyz", "" (none): what files and the CLI use.
 std::string_view periodic_axes_name(const std::array<bool, 3>& periodic) noexcept;
