@@ -49,6 +49,7 @@ poresift_test_tier(validation
   validation/test_bed_statistics.cpp
   validation/test_descartes.cpp
   validation/test_contact_single.cpp
+  validation/test_hooke_viscous.cpp
   validation/test_dem_benchmarks.cpp
   validation/test_dem_groove.cpp
   validation/test_dem_servo.cpp
@@ -69,6 +70,12 @@ if(PORESIFT_BUILD_APPS)
            COMMAND ${PORESIFT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/cross_check_throats.py $<TARGET_FILE:poresift>)
   set_tests_properties(validation.throats_vs_scipy PROPERTIES LABELS validation TIMEOUT 120)
 endif()
+
+# No include cycle between the domain folders, and every include points down the layers
+# (tests/layout/check_include_layers.py holds the order; docs/ARCHITECTURE.md, "Layers").
+add_test(NAME unit.include_layers
+         COMMAND ${PORESIFT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_include_layers.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(unit.include_layers PROPERTIES LABELS unit)
 
 # The command line's machine-readable contract, driven from Python's standard library only.
 if(PORESIFT_BUILD_APPS)

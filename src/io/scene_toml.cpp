@@ -6,12 +6,16 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <span>
 #include <unordered_map>
+#include <utility>
+#include <variant>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
 #include "poresift/io/bed_file.hpp"
+#include "poresift/packing/insertion.hpp"
 #include "toml_reader.hpp"
 
 namespace poresift::io {
@@ -39,6 +43,10 @@ class Reader : public detail::TomlReader {
   // One of `allowed`; returns its index (the fallback when absent, else it is required).
   std::size_t choice(const toml::table& t, const std::string& where, std::string_view key,
                      std::initializer_list<std::string_view> allowed, std::optional<std::size_t> fallback) const {
+    return choice(t, where, key, detail::as_span(allowed), fallback);
+  }
+  std::size_t choice(const toml::table& t, const std::string& where, std::string_view key,
+                     std::span<const std::string_view> allowed, std::optional<std::size_t> fallback) const {
     if (t.get(key) == nullptr) {
       if (fallback) return *fallback;
       missing(t, where, key);
@@ -64,74 +72,6 @@ class Reader : public detail::TomlReader {
     if (!v) missing(t, where, key);
     return *v;
   }
-};
-
-// Finds spheres overlapping a candidate: a uniform grid over the box (cells at least one
-// largest diameter wide, so overlapping spheres are in neighbouring cells), minimum image on
-// periodic axes. Used for random insertion, where brute force would be quadratic.
-class OverlapGrid {
- public:
-  OverlapGrid(const bed::Box& box, double max_radius) : box_(box) {
-    for (int a = 0; a < 3; ++a) {
-      const double len = box.length(a);
-      n_[a] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(len / (2.0 * max_radius))));
-      n_[a] = std::min<std::int64_t>(n_[a], 512);
-      cell_[a] = len / static_cast<double>(n_[a]);
-    }
-  }
-  void add(const Vec3& p, double r) {
-    centres_.push_back(p);
-    radii_.push_back(r);
-    cells_[key(cell_of(p))].push_back(centres_.size() - 1);
-  }
-  bool overlaps(const Vec3& p, double r) const {
-    const auto c = cell_of(p);
-    for (std::int64_t dx = -1; dx <= 1; ++dx)
-      for (std::int64_t dy = -1; dy <= 1; ++dy)
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          std::array<std::int64_t, 3> q{c[0] + dx, c[1] + dy, c[2] + dz};
-          bool skip = false;
-          for (int a = 0; a < 3; ++a) {
-            if (q[a] < 0 || q[a] >= n_[a]) {
-              if (!box_.periodic[a]) skip = true;
-              else q[a] = (q[a] + n_[a]) % n_[a];
-            }
-          }
-          if (skip) continue;
-          const auto it = cells_.find(key(q));
-          if (it == cells_.end()) continue;
-          for (std::size_t j : it->second) {
-            Vec3 d = centres_[j] - p;
-            for (int a = 0; a < 3; ++a) {
-              if (!box_.periodic[a]) continue;
-              double& x = bed::coordinate(d, a);
-              const double len = box_.length(a);
-              if (x > 0.5 * len) x -= len; else if (x < -0.5 * len) x += len;
-            }
-            const double s = r + radii_[j];
-            if (norm2(d) < s * s) return true;
-          }
-        }
-    return false;
-  }
-
- private:
-  std::array<std::int64_t, 3> cell_of(const Vec3& p) const {
-    std::array<std::int64_t, 3> c{};
-    for (int a = 0; a < 3; ++a) {
-      const auto i = static_cast<std::int64_t>(std::floor((bed::coordinate(p, a) - bed::coordinate(box_.lo, a)) / cell_[a]));
-      c[a] = std::clamp<std::int64_t>(i, 0, n_[a] - 1);
-    }
-    return c;
-  }
-  std::int64_t key(const std::array<std::int64_t, 3>& c) const { return (c[2] * n_[1] + c[1]) * n_[0] + c[0]; }
-
-  bed::Box box_;
-  std::int64_t n_[3] = {1, 1, 1};
-  double cell_[3] = {1, 1, 1};
-  std::vector<Vec3> centres_;
-  std::vector<double> radii_;
-  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells_;
 };
 
 struct Names {
@@ -362,26 +302,14 @@ void read_particles(const Reader& rd, const toml::table& root, SceneConfig& s, c
       const double jitter = rd.number(t, where, "jitter").value_or(0.0);
       if (!(jitter >= 0.0 && jitter <= 1.0)) rd.fail(t.get("jitter"), where + ".jitter", "must lie in [0, 1]");
       const auto limit = rd.integer(t, where, "count", 1);
-      std::size_t m[3];
-      for (int a = 0; a < 3; ++a) {
-        const double len = bed::coordinate(hi, a) - bed::coordinate(lo, a);
-        m[a] = len > 0.0 ? static_cast<std::size_t>(std::floor(len / spacing)) : 0;
-      }
+      packing::LatticeFill fill{lo, hi, spacing, r, jitter, std::nullopt};
+      if (limit) fill.count = static_cast<std::size_t>(*limit);
+      const auto m = packing::lattice_sites_per_axis(fill);
       if (m[0] * m[1] * m[2] == 0) rd.fail(&t, where, "the region [lo, hi] holds no lattice site; widen it or lower spacing");
-      std::uniform_real_distribution<double> u(-1.0, 1.0);
-      const double amplitude = jitter * 0.5 * (spacing - 2.0 * r) / std::sqrt(3.0);  // |offset| <= half the gap
-      std::size_t placed = 0;
-      const std::size_t max_count = limit ? static_cast<std::size_t>(*limit) : std::numeric_limits<std::size_t>::max();
-      for (std::size_t k = 0; k < m[2] && placed < max_count; ++k)
-        for (std::size_t j = 0; j < m[1] && placed < max_count; ++j)
-          for (std::size_t i = 0; i < m[0] && placed < max_count; ++i, ++placed) {
-            Vec3 x = lo + Vec3{(static_cast<double>(i) + 0.5) * spacing, (static_cast<double>(j) + 0.5) * spacing,
-                               (static_cast<double>(k) + 0.5) * spacing};
-            if (amplitude > 0.0) x += amplitude * Vec3{u(rng), u(rng), u(rng)};
-            add(x, r, c, c.velocity, c.angular_velocity);
-          }
-      if (limit && placed < max_count)
-        rd.fail(t.get("count"), where + ".count", fmt::format("the lattice has only {} sites", placed));
+      const std::vector<Vec3> sites = packing::fill_lattice(fill, rng);
+      if (fill.count && sites.size() < *fill.count)
+        rd.fail(t.get("count"), where + ".count", fmt::format("the lattice has only {} sites", sites.size()));
+      for (const Vec3& x : sites) add(x, r, c, c.velocity, c.angular_velocity);
     } else {  // random
       rd.check_keys(t, where, {"lo", "hi", "count", "radius", "max_attempts", "velocity", "material", "group"});
       const BlockCommon c = read_common(rd, t, where, names);
@@ -397,25 +325,62 @@ void read_particles(const Reader& rd, const toml::table& root, SceneConfig& s, c
       const auto n_count = static_cast<std::size_t>(*count);
       const auto max_attempts = static_cast<std::size_t>(rd.integer(t, where, "max_attempts", 1).value_or(
           static_cast<std::int64_t>(1000 * n_count)));
-      double r_max = r;
-      for (double x : P.radius_m) r_max = std::max(r_max, x);
-      OverlapGrid grid(s.box, r_max);
-      for (std::size_t i = 0; i < P.size(); ++i) grid.add(P.position_m[i], P.radius_m[i]);
-      std::uniform_real_distribution<double> ux(lo.x + r, hi.x - r), uy(lo.y + r, hi.y - r), uz(lo.z + r, hi.z - r);
-      std::size_t placed = 0, attempts = 0;
-      while (placed < n_count) {
-        if (attempts++ >= max_attempts)
-          rd.fail(&t, where, fmt::format("placed only {} of {} spheres in {} attempts; enlarge the region or lower count",
-                                         placed, n_count, max_attempts));
-        const Vec3 x{ux(rng), uy(rng), uz(rng)};
-        if (grid.overlaps(x, r)) continue;
-        grid.add(x, r);
-        add(x, r, c, c.velocity, c.angular_velocity);
-        ++placed;
-      }
+      const packing::InsertionResult placed =
+          packing::insert_random(s.box, P.position_m, P.radius_m, {lo, hi, r, n_count, max_attempts}, rng);
+      if (!placed.complete)
+        rd.fail(&t, where, fmt::format("placed only {} of {} spheres in {} attempts; enlarge the region or lower count",
+                                       placed.centres.size(), n_count, max_attempts));
+      for (const Vec3& x : placed.centres) add(x, r, c, c.velocity, c.angular_velocity);
     }
   }
   if (P.size() == 0) rd.fail(n, "particles", "the blocks give no particles");
+}
+
+// Calls f.template operator()<Law>() for every registered law, in registration order.
+template <class F>
+void for_each_law(F&& f) {
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (f.template operator()<typename std::variant_alternative_t<I, contact::PairTables>::law>(), ...);
+  }(std::make_index_sequence<contact::ContactLaws::size>{});
+}
+
+// contact_model (default: the first registered law) and the chosen law's parameters; a key of
+// another law's is refused, naming the laws it belongs to.
+contact::LawParameters read_law(const Reader& rd, const toml::table& t, const std::string& w) {
+  const auto& names = contact::ContactLaws::names;
+  const std::size_t chosen = rd.choice(t, w, "contact_model", std::span<const std::string_view>(names), 0);
+  contact::LawParameters out;
+  std::size_t index = 0;
+  for_each_law([&]<class Law>() {
+    if (index++ != chosen) return;
+    typename Law::Parameters q{};
+    for (const auto& p : Law::parameter_keys) {
+      if (p.required) q.*p.member = rd.positive(t, w, p.key);
+      else if (t.get(p.key) != nullptr) q.*p.member = rd.positive(t, w, p.key);
+    }
+    if (const std::string problem = Law::validate(q); !problem.empty()) rd.fail(t.get("contact_model"), w, problem);
+    out = q;
+  });
+  // Keys of the other laws that the chosen one does not take.
+  for_each_law([&]<class Law>() {
+    for (const auto& p : Law::parameter_keys) {
+      const toml::node* n = t.get(p.key);
+      if (n == nullptr) continue;
+      bool taken = false;
+      std::string owners;
+      std::size_t i = 0;
+      for_each_law([&]<class Other>() {
+        for (const auto& o : Other::parameter_keys) {
+          if (o.key != p.key) continue;
+          if (i == chosen) taken = true;
+          owners += (owners.empty() ? "" : " or ") + fmt::format("\"{}\"", Other::name);
+        }
+        ++i;
+      });
+      if (!taken) rd.fail(n, detail::dotted(w, p.key), "only for contact_model = " + owners);
+    }
+  });
+  return out;
 }
 
 void read_simulation(const Reader& rd, const toml::table& root, SceneConfig& s) {
@@ -423,8 +388,14 @@ void read_simulation(const Reader& rd, const toml::table& root, SceneConfig& s) 
   if (n == nullptr) rd.fail(nullptr, "simulation", "required table [simulation] missing (it needs at least dt and steps or time)");
   const auto& t = rd.table(*n, "simulation");
   const std::string w = "simulation";
-  rd.check_keys(t, w, {"dt", "steps", "time", "gravity", "contact_model", "k_n", "k_t", "tangential_scheme", "skin", "seed",
-                       "max_time_step_fraction"});
+  // The keys of [simulation]: the engine's, then every registered law's parameters (contact/laws.hpp).
+  std::vector<std::string_view> keys{"dt", "steps", "time", "gravity", "contact_model", "tangential_scheme", "skin", "seed",
+                                     "max_time_step_fraction"};
+  for_each_law([&]<class Law>() {
+    for (const auto& p : Law::parameter_keys)
+      if (std::find(keys.begin(), keys.end(), p.key) == keys.end()) keys.push_back(p.key);
+  });
+  rd.check_keys(t, w, keys);
   auto& c = s.config;
   c.dt_s = rd.positive(t, w, "dt");
   const auto steps = rd.integer(t, w, "steps", 0);
@@ -434,15 +405,7 @@ void read_simulation(const Reader& rd, const toml::table& root, SceneConfig& s) 
   if (time && !(*time >= 0.0)) rd.fail(t.get("time"), "simulation.time", "must be >= 0");
   s.steps = steps ? static_cast<std::size_t>(*steps) : static_cast<std::size_t>(std::llround(*time / c.dt_s));
   c.gravity_m_s2 = rd.vec3(t, w, "gravity").value_or(Vec3{});
-  c.model = rd.choice(t, w, "contact_model", {"hertz_mindlin", "linear"}, 0) == 0 ? dem::ContactModel::hertz_mindlin
-                                                                                     : dem::ContactModel::linear;
-  if (c.model == dem::ContactModel::linear) {
-    c.linear_normal_stiffness_n_m = rd.positive(t, w, "k_n");
-    if (t.get("k_t") != nullptr) c.linear_tangential_stiffness_n_m = rd.positive(t, w, "k_t");
-  } else {
-    for (auto k : {"k_n", "k_t"})
-      if (t.get(k) != nullptr) rd.fail(t.get(k), detail::dotted(w, k), "only for contact_model = \"linear\"");
-  }
+  c.law = read_law(rd, t, w);
   c.scheme = rd.choice(t, w, "tangential_scheme", {"synchronized", "standard"}, 0) == 0
                  ? contact::TangentialScheme::synchronized
                  : contact::TangentialScheme::standard;
