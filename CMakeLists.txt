@@ -47,6 +47,8 @@ add_library(poresift_core
   src/packing/stage_runner.cpp
   src/packing/settling.cpp
   src/packing/compression.cpp
+  src/packing/bed_recipe.cpp
+  src/study/bed_recipe_run.cpp
   src/throats/tessellation.cpp src/throats/analysis.cpp src/throats/passing.cpp
   src/study/threshold_curves.cpp
   src/study/paper_closed_forms.cpp
@@ -104,6 +106,7 @@ add_library(poresift_io
   src/io/bed_config.cpp
   src/io/percolation_output.cpp
   src/io/throat_study_output.cpp
+  src/io/bed_output.cpp
 )
 add_library(poresift::io ALIAS poresift_io)
 set_target_properties(poresift_io PROPERTIES EXPORT_NAME io)

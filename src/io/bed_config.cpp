@@ -204,7 +204,7 @@ void read_compression(const Reader& rd, const toml::table& root, packing::Compre
   read_criteria(rd, *t, w, o.criteria);
 }
 
-void read_output(const Reader& rd, const toml::table& root, BedOutput& out) {
+void read_output(const Reader& rd, const toml::table& root, packing::BedOutput& out) {
   const toml::table* t = rd.table(root, "", "output");
   if (t == nullptr) return;
   rd.check_keys(*t, "output", {"vtk", "throats"});
@@ -214,24 +214,24 @@ void read_output(const Reader& rd, const toml::table& root, BedOutput& out) {
 
 }  // namespace
 
-BedConfig parse_bed_config(std::string_view text, const std::filesystem::path& source) {
+packing::BedRecipe parse_bed_config(std::string_view text, const std::filesystem::path& source) {
   const toml::table root = detail::parse_toml_text(text, source);
   const Reader rd(source);
   rd.check_keys(root, "", {"bed", "size_distribution", "material", "settling", "compression", "fire", "output"});
-  BedConfig c;
+  packing::BedRecipe c;
   c.source = source;
   const toml::table* b = rd.table(root, "", "bed");
   if (b == nullptr) rd.fail(nullptr, "bed", "required table [bed] missing (it needs protocol = \"settling\" or \"compression\")");
   rd.check_keys(*b, "bed", {"protocol", "particles", "seed"});
   const auto protocol = rd.choice(*b, "bed", "protocol", {"settling", "compression"});
   if (!protocol) rd.fail(b, "bed.protocol", "required key missing in [bed]; allowed: settling, compression");
-  c.protocol = *protocol == 0 ? BedProtocol::settling : BedProtocol::compression;
+  c.protocol = *protocol == 0 ? packing::BedProtocol::settling : packing::BedProtocol::compression;
   const auto particles = rd.integer(*b, "bed", "particles", 2);
   const auto seed = rd.integer(*b, "bed", "seed", 0);
 
   const toml::table* section = nullptr;
   try {
-    if (c.protocol == BedProtocol::settling) {
+    if (c.protocol == packing::BedProtocol::settling) {
       auto& o = c.settling;
       if (particles) o.particles = static_cast<std::size_t>(*particles);
       if (seed) o.seed = static_cast<std::uint64_t>(*seed);
@@ -260,19 +260,9 @@ BedConfig parse_bed_config(std::string_view text, const std::filesystem::path& s
   return c;
 }
 
-BedConfig read_bed_config(const std::filesystem::path& path) {
+packing::BedRecipe read_bed_config(const std::filesystem::path& path) {
   const detail::FileText file(path);
   return parse_bed_config(file.text(), path);
-}
-
-void set_particles(BedConfig& c, std::size_t n) {
-  if (c.protocol == BedProtocol::settling) c.settling = packing::with_particles(c.settling, n);
-  else c.compression = packing::with_particles(c.compression, n);
-}
-
-void set_seed(BedConfig& c, std::uint64_t seed) {
-  c.settling.seed = seed;
-  c.compression.seed = seed;
 }
 
 }  // namespace poresift::io

@@ -79,8 +79,8 @@ std::size_t line_of(const std::string& text, const std::string& what) {
 }  // namespace
 
 TEST(BedConfig, SettlingParses) {
-  const io::BedConfig c = io::parse_bed_config(kSettle, "bed.toml");
-  EXPECT_EQ(c.protocol, io::BedProtocol::settling);
+  const packing::BedRecipe c = io::parse_bed_config(kSettle, "bed.toml");
+  EXPECT_EQ(c.protocol, packing::BedProtocol::settling);
   EXPECT_EQ(c.particles(), 2000u);
   EXPECT_EQ(c.seed(), 7u);
   const auto& o = c.settling;
@@ -118,8 +118,8 @@ TEST(BedConfig, TimeStepFractionForEveryStageAndPerStage) {
 }
 
 TEST(BedConfig, CompressionParses) {
-  const io::BedConfig c = io::parse_bed_config(kCompress, "bed.toml");
-  EXPECT_EQ(c.protocol, io::BedProtocol::compression);
+  const packing::BedRecipe c = io::parse_bed_config(kCompress, "bed.toml");
+  EXPECT_EQ(c.protocol, packing::BedProtocol::compression);
   const auto& o = c.compression;
   EXPECT_EQ(o.particles, 1000u);
   EXPECT_EQ(o.material.youngs_modulus_pa, 1e9);
@@ -127,7 +127,7 @@ TEST(BedConfig, CompressionParses) {
   EXPECT_EQ(o.target_mean_overlap, 0.0);
   EXPECT_EQ(o.distribution.diameter_m, 4e-3);  // the compression default: the paper's 4 mm
   EXPECT_EQ(o.relaxation, packing::Relaxation::fire);
-  const io::BedConfig t = io::parse_bed_config(edit(kCompress, "pressure = 1e3", "target_mean_overlap = 0.01"), "bed.toml");
+  const packing::BedRecipe t = io::parse_bed_config(edit(kCompress, "pressure = 1e3", "target_mean_overlap = 0.01"), "bed.toml");
   EXPECT_EQ(t.compression.target_mean_overlap, 0.01);
   EXPECT_EQ(t.compression.pressure_pa, 0.0);  // found by the protocol
 }
@@ -138,33 +138,33 @@ TEST(BedConfig, EveryPaperRecipeParses) {
     if (f.path().extension() != ".toml") continue;
     ++n;
     SCOPED_TRACE(f.path().string());
-    const io::BedConfig c = io::read_bed_config(f.path());
+    const packing::BedRecipe c = io::read_bed_config(f.path());
     const std::string stem = f.path().stem().string();
     if (stem.rfind("ls-", 0) == 0) {
-      EXPECT_EQ(c.protocol, io::BedProtocol::compression);
+      EXPECT_EQ(c.protocol, packing::BedProtocol::compression);
       EXPECT_EQ(c.compression.particles, 10000u);
       EXPECT_EQ(c.compression.side_over_D, 16.0);
       EXPECT_EQ(c.compression.distribution.diameter_m, 4e-3);
     } else {
-      EXPECT_EQ(c.protocol, io::BedProtocol::settling);
+      EXPECT_EQ(c.protocol, packing::BedProtocol::settling);
       EXPECT_EQ(c.settling.particles, 15000u);
       EXPECT_EQ(c.settling.side_x_over_D, 20.0);
       EXPECT_EQ(c.settling.distribution.diameter_m, 5e-3);
     }
   }
   EXPECT_GE(n, 6u + 5u + 8u + 1u);
-  const io::BedConfig w = io::read_bed_config(PORESIFT_SOURCE_DIR "/studies/beds/settled-w0.5.toml");
+  const packing::BedRecipe w = io::read_bed_config(PORESIFT_SOURCE_DIR "/studies/beds/settled-w0.5.toml");
   EXPECT_EQ(w.settling.distribution.half_width, 0.5);
-  const io::BedConfig b = io::read_bed_config(PORESIFT_SOURCE_DIR "/studies/beds/bidisperse-cs0.25.toml");
+  const packing::BedRecipe b = io::read_bed_config(PORESIFT_SOURCE_DIR "/studies/beds/bidisperse-cs0.25.toml");
   EXPECT_EQ(b.settling.distribution.kind, bed::SizeDistributionKind::bidisperse);
   EXPECT_EQ(b.settling.distribution.small_fraction, 0.25);
-  const io::BedConfig e = io::read_bed_config(PORESIFT_SOURCE_DIR "/studies/beds/ls-E5e8-P1e4.toml");
+  const packing::BedRecipe e = io::read_bed_config(PORESIFT_SOURCE_DIR "/studies/beds/ls-E5e8-P1e4.toml");
   EXPECT_EQ(e.compression.material.youngs_modulus_pa, 5e8);
   EXPECT_EQ(e.compression.pressure_pa, 1e4);
 }
 
 TEST(BedConfig, PackingPathIsRelativeToTheRecipe) {
-  const io::BedConfig c =
+  const packing::BedRecipe c =
       io::parse_bed_config(edit(kCompress, "side = 16", "packing = \"grown/packing.csv\"\nside = 16"), "/data/beds/ls.toml");
   EXPECT_EQ(c.packing, std::filesystem::path("/data/beds/grown/packing.csv"));
   EXPECT_TRUE(io::parse_bed_config(kCompress, "bed.toml").packing.empty());
@@ -173,11 +173,11 @@ TEST(BedConfig, PackingPathIsRelativeToTheRecipe) {
 }
 
 TEST(BedConfig, SetParticlesScalesTheBox) {
-  io::BedConfig c = io::parse_bed_config(kSettle, "bed.toml");
-  io::set_particles(c, 250);  // 2000 / 8
+  packing::BedRecipe c = io::parse_bed_config(kSettle, "bed.toml");
+  packing::set_particles(c, 250);  // 2000 / 8
   EXPECT_EQ(c.particles(), 250u);
   EXPECT_NEAR(c.settling.side_x_over_D, 10.0, 1e-12);
-  io::set_seed(c, 11);
+  packing::set_seed(c, 11);
   EXPECT_EQ(c.seed(), 11u);
 }
 
@@ -264,7 +264,7 @@ TEST(BedConfig, SectionsOfTheOtherProtocolAreRefused) {
 TEST(BedConfig, TableDistribution) {
   const std::string text = edit(kSettle, "kind = \"uniform\"\ndiameter = 0.005\nhalf_width = 0.2",
                                 "kind = \"table\"\ntable = [[0.004, 0.3], [0.006, 0.7]]");
-  const io::BedConfig c = io::parse_bed_config(text, "bed.toml");
+  const packing::BedRecipe c = io::parse_bed_config(text, "bed.toml");
   ASSERT_EQ(c.settling.distribution.table.size(), 2u);
   EXPECT_EQ(c.settling.distribution.table[1].diameter_m, 0.006);
   const std::string bad = edit(text, "[0.006, 0.7]", "[0.006]");

@@ -9,9 +9,12 @@
 #include <fstream>
 
 #include "lattice_bed.hpp"
+#include "poresift/io/bed_config.hpp"
+#include "poresift/io/bed_output.hpp"
 #include "poresift/io/input_error.hpp"
 #include "poresift/io/percolation_output.hpp"
 #include "poresift/percolation/run.hpp"
+#include "poresift/study/bed_recipe_run.hpp"
 #include "scratch_dir.hpp"
 
 namespace {
@@ -134,6 +137,80 @@ TEST_F(LibraryRuns, PercolationConfigIsValidatedWithAMessage) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("periodic in x and y"), std::string::npos) << e.what();
   }
+}
+
+// A bed recipe of the paper's, scaled down to 200 spheres (seconds), from C++ alone.
+packing::BedRecipe small_recipe(const char* name) {
+  packing::BedRecipe r = io::read_bed_config(std::filesystem::path(PORESIFT_SOURCE_DIR) / "studies/beds" / name);
+  packing::set_particles(r, 200);
+  r.settling.threads = r.compression.threads = 1;
+  r.output.throats = true;
+  return r;
+}
+
+void expect_same_bed(const bed::Bed& a, const bed::Bed& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a.position[i].x, b.position[i].x) << i;
+    EXPECT_EQ(a.position[i].y, b.position[i].y) << i;
+    EXPECT_EQ(a.position[i].z, b.position[i].z) << i;
+    EXPECT_EQ(a.radius[i], b.radius[i]) << i;
+  }
+}
+
+void check_bed_stop_and_resume(const std::filesystem::path& dir, const char* recipe, std::size_t stop_after_reports,
+                               bool stops_while_growing) {
+  study::BedRecipeRun whole(small_recipe(recipe));
+  ASSERT_EQ(whole.run(), run::Outcome::finished);
+  const study::BedRecipeResult& want = whole.result();
+
+  std::atomic<int> stop_flag = 0;
+  std::size_t reports = 0;
+  study::BedRecipeRun first(small_recipe(recipe));
+  const run::Outcome outcome = first.run(
+      [&](const run::Progress&) {
+        if (++reports == stop_after_reports) stop_flag = 15;
+      },
+      run::StopToken(&stop_flag));
+  ASSERT_EQ(outcome, run::Outcome::stopped) << "the run ended after " << reports << " reports";
+  EXPECT_FALSE(first.finished());
+  EXPECT_EQ(first.checkpoint().packing.has_value(), stops_while_growing);
+  io::write_bed_checkpoint(dir, first);
+
+  study::BedRecipeRun second(small_recipe(recipe));
+  second.restore(io::read_bed_checkpoint(dir / "checkpoint.json", second.recipe()));
+  ASSERT_EQ(second.run(), run::Outcome::finished);
+  const study::BedRecipeResult& got = second.result();
+  EXPECT_TRUE(got.resumed);
+  expect_same_bed(got.protocol.bed, want.protocol.bed);
+  EXPECT_EQ(got.protocol.summary.packing_fraction, want.protocol.summary.packing_fraction);
+  EXPECT_EQ(got.protocol.summary.mean_overlap_over_D, want.protocol.summary.mean_overlap_over_D);
+  EXPECT_EQ(got.overlap_pdf.counts, want.overlap_pdf.counts);
+  ASSERT_TRUE(got.throats && want.throats);
+  EXPECT_EQ(got.throats->Pp, want.throats->Pp);
+}
+
+TEST_F(LibraryRuns, SettlingBedStoppedCheckpointedAndResumedIsTheUninterruptedBed) {
+  check_bed_stop_and_resume(dir_, "settled-w0.2.toml", 3, false);
+}
+
+TEST_F(LibraryRuns, CompressedBedStoppedWhileTheLsPackingGrowsIsResumedBitForBit) {
+  check_bed_stop_and_resume(dir_, "ls-E1e9-P1e3.toml", 2, true);
+}
+
+TEST_F(LibraryRuns, BedCheckpointOfAnotherRecipeIsRefused) {
+  std::atomic<int> stop_flag = 0;
+  std::size_t reports = 0;
+  study::BedRecipeRun first(small_recipe("settled-w0.toml"));
+  ASSERT_EQ(first.run([&](const run::Progress&) { if (++reports == 2) stop_flag = 2; }, run::StopToken(&stop_flag)),
+            run::Outcome::stopped);
+  io::write_bed_checkpoint(dir_, first);
+  EXPECT_THROW((void)io::read_bed_checkpoint(dir_ / "checkpoint.json", small_recipe("settled-w0.2.toml")), io::InputError);
+  // The same recipe with another seed: the run refuses the checkpoint.
+  packing::BedRecipe other = small_recipe("settled-w0.toml");
+  packing::set_seed(other, 99);
+  study::BedRecipeRun second(other);
+  EXPECT_THROW(second.restore(io::read_bed_checkpoint(dir_ / "checkpoint.json", other)), std::invalid_argument);
 }
 
 }  // namespace

@@ -186,12 +186,12 @@ TEST(PaperPlanToml, RefusesWhatIsWrongAtItsLine) {
 TEST(PaperPlanToml, DerivedRecipeCarriesOverridesAndThePacking) {
   const study::PaperPlan p = io::parse_paper_plan(plan_text(kPlan), "plan.toml");
   const std::string text = io::derived_bed_recipe(p.beds[1], "../ls-a-0123/packing.csv");
-  const io::BedConfig c = io::parse_bed_config(text, "/cache/ls-b/recipe.toml");
+  const packing::BedRecipe c = io::parse_bed_config(text, "/cache/ls-b/recipe.toml");
   EXPECT_DOUBLE_EQ(c.compression.pressure_pa, 2e3);
   EXPECT_EQ(c.compression.particles, 500u);  // an integer key stays an integer
   EXPECT_EQ(c.packing, std::filesystem::path("/cache/ls-b/../ls-a-0123/packing.csv"));
   // Everything else is the recipe's.
-  const io::BedConfig original = io::read_bed_config(recipe());
+  const packing::BedRecipe original = io::read_bed_config(recipe());
   EXPECT_DOUBLE_EQ(c.compression.side_over_D, original.compression.side_over_D);
   EXPECT_DOUBLE_EQ(c.compression.material.youngs_modulus_pa, original.compression.material.youngs_modulus_pa);
   study::BedCase bad = p.beds[1];

@@ -148,8 +148,8 @@ TEST(BedSettlingValidation, ThroatStatisticsDoNotDependOnTheProtocol) {
   // friction 0.3 instead of 0.04, a change that does loosen the bed) must exceed it, so that the
   // comparison can tell a different bed from the same one.
   const auto load = [](const char* name) {
-    io::BedConfig c = io::read_bed_config(std::string(PORESIFT_SOURCE_DIR) + "/studies/beds/" + name);
-    io::set_particles(c, 1500);
+    packing::BedRecipe c = io::read_bed_config(std::string(PORESIFT_SOURCE_DIR) + "/studies/beds/" + name);
+    packing::set_particles(c, 1500);
     c.settling.threads = 1;
     return c.settling;
   };

@@ -1,6 +1,7 @@
 #pragma once
 // A packed-bed recipe as a TOML file (`poresift bed --config FILE`), parsed at the boundary into
-// the typed options of packing::settle_bed (settling.hpp) or packing::compress_bed (compression.hpp).
+// packing::BedRecipe (packing/bed_recipe.hpp): the protocol and the typed options of packing::settle_bed
+// (settling.hpp) or packing::compress_bed (compression.hpp).
 // Every key is optional unless marked (required); any other key is refused (most likely a
 // typo). Errors are io::InputError with the file and the line of the offending key, the key in
 // dotted form ("settling.stage[1].stiffness") and what is allowed. SI units, lengths of the box
@@ -83,41 +84,14 @@
 #include <filesystem>
 #include <string_view>
 
-#include "poresift/packing/compression.hpp"
-#include "poresift/packing/settling.hpp"
+#include "poresift/packing/bed_recipe.hpp"
 #include "poresift/io/input_error.hpp"
 
 namespace poresift::io {
 
-enum class BedProtocol { settling, compression };
-
-struct BedOutput {
-  bool vtk = true;
-  bool throats = false;
-};
-
-struct BedConfig {
-  std::filesystem::path source;
-  BedProtocol protocol = BedProtocol::settling;
-  // Only the protocol's own options are filled; particles and seed are in both.
-  packing::SettlingOptions settling;
-  packing::CompressionOptions compression;
-  std::filesystem::path packing;  // compression: a packing to compress (empty: grow one)
-  BedOutput output;
-
-  std::size_t particles() const noexcept {
-    return protocol == BedProtocol::settling ? settling.particles : compression.particles;
-  }
-  std::uint64_t seed() const noexcept { return protocol == BedProtocol::settling ? settling.seed : compression.seed; }
-};
-
 // Reads and validates a recipe; throws InputError (file, line, what is wrong and allowed).
-BedConfig read_bed_config(const std::filesystem::path& path);
+packing::BedRecipe read_bed_config(const std::filesystem::path& path);
 // The same from text in memory; `source` names it in messages.
-BedConfig parse_bed_config(std::string_view text, const std::filesystem::path& source);
-
-// The recipe for n particles (same box aspect ratio and distribution), and with another seed.
-void set_particles(BedConfig& config, std::size_t n);
-void set_seed(BedConfig& config, std::uint64_t seed);
+packing::BedRecipe parse_bed_config(std::string_view text, const std::filesystem::path& source);
 
 }  // namespace poresift::io
