@@ -107,6 +107,7 @@ add_library(poresift_io
   src/io/percolation_output.cpp
   src/io/throat_study_output.cpp
   src/io/bed_output.cpp
+  src/io/flat_json.cpp
 )
 add_library(poresift::io ALIAS poresift_io)
 set_target_properties(poresift_io PROPERTIES EXPORT_NAME io)
@@ -115,6 +116,12 @@ find_package(tomlplusplus REQUIRED)
 target_link_libraries(poresift_io PUBLIC poresift_core PRIVATE fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
                                                              poresift_warnings)
 target_compile_definitions(poresift_io PRIVATE PORESIFT_VERSION_STRING="${PROJECT_VERSION}")
+
+# ---- reproduce: the paper's plan run case by case, above io (it drives the runs and io together) ----
+add_library(poresift_reproduce src/reproduce/reproduce.cpp)
+add_library(poresift::reproduce ALIAS poresift_reproduce)
+set_target_properties(poresift_reproduce PROPERTIES EXPORT_NAME reproduce)
+target_link_libraries(poresift_reproduce PUBLIC poresift_io PRIVATE fmt::fmt nlohmann_json::nlohmann_json poresift_warnings)
 
 if(PORESIFT_BUILD_APPS)
   add_subdirectory(apps/poresift)
@@ -133,7 +140,7 @@ endif()
 # its plots and studies (apps/poresift) are in the default component. A plain `cmake --install`
 # installs everything.
 include(CMakePackageConfigHelpers)
-install(TARGETS poresift_core poresift_io poresift_warnings EXPORT poresiftTargets
+install(TARGETS poresift_core poresift_io poresift_reproduce poresift_warnings EXPORT poresiftTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
 install(DIRECTORY include/poresift DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT development)

@@ -13,10 +13,9 @@ add_executable(poresift
   cmd_percolate.cpp
   cmd_reproduce.cpp
   cmd_bed.cpp
-  job_pool.cpp
   plotting.cpp
 )
-target_link_libraries(poresift PRIVATE poresift::poresift poresift::io CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(poresift PRIVATE poresift::poresift poresift::io poresift::reproduce CLI11::CLI11 nlohmann_json::nlohmann_json
                                        fmt::fmt poresift_warnings)
 target_compile_definitions(poresift PRIVATE
   PORESIFT_VERSION="${PROJECT_VERSION}"

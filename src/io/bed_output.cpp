@@ -11,6 +11,7 @@
 #include "poresift/io/csv.hpp"
 #include "poresift/io/dem_state.hpp"
 #include "poresift/io/input_error.hpp"
+#include "json_file.hpp"
 #include "poresift/io/vtk.hpp"
 #include "poresift/study/table.hpp"
 
@@ -222,14 +223,7 @@ void write_bed_checkpoint(const std::filesystem::path& dir, const study::BedReci
 }
 
 packing::ProtocolCheckpoint read_bed_checkpoint(const std::filesystem::path& path, const packing::BedRecipe& config) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, "cannot open the checkpoint");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, 0, fmt::format("not a checkpoint.json ({})", e.what()));
-  }
+  const nlohmann::json j = detail::read_json_file(path);
   if (!j.is_object() || !j.contains("poresift_bed_checkpoint")) throw InputError(path, 0, "not a poresift bed checkpoint");
   const std::string protocol = protocol_name(config.protocol);
   packing::ProtocolCheckpoint c;

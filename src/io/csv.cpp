@@ -6,7 +6,37 @@
 
 #include <fmt/format.h>
 
+#include "poresift/io/input_error.hpp"
+
 namespace poresift::io {
+
+study::Table read_csv(const std::filesystem::path& path) {
+  const detail::FileText file(path);
+  detail::LineCursor cursor(file.text());
+  study::Table table;
+  std::vector<std::string_view> fields;
+  bool header = true;
+  for (std::string_view line; cursor.next(line);) {
+    const std::string_view text = detail::trim(line);
+    if (text.empty() || text.front() == '#') continue;
+    detail::split_commas(text, fields);
+    if (header) {
+      for (const auto f : fields) table.columns.emplace_back(f);
+      header = false;
+      continue;
+    }
+    if (fields.size() != table.columns.size())
+      throw InputError(path, cursor.line_number(),
+                       fmt::format("{} cells, the header has {} columns", fields.size(), table.columns.size()));
+    std::vector<double> row(fields.size());
+    for (std::size_t k = 0; k < fields.size(); ++k)
+      row[k] = fields[k].empty() ? std::nan("")
+                                 : detail::parse_finite(fields[k], table.columns[k], path, cursor.line_number());
+    table.rows.push_back(std::move(row));
+  }
+  if (header) throw InputError(path, 0, "no header line of column names");
+  return table;
+}
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents) {
   const std::filesystem::path tmp = path.string() + ".partial";

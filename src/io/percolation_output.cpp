@@ -10,6 +10,7 @@
 
 #include "poresift/io/csv.hpp"
 #include "poresift/io/input_error.hpp"
+#include "json_file.hpp"
 #include "poresift/io/vtk.hpp"
 #include "poresift/study/table.hpp"
 
@@ -300,14 +301,7 @@ void write_percolation_checkpoint(const std::filesystem::path& dir, const percol
 
 percolation::PercolationCheckpoint read_percolation_checkpoint(const std::filesystem::path& path,
                                                                const percolation::PercolationRun& run) {
-  std::ifstream f(path);
-  if (!f) throw InputError(path, 0, "cannot open the checkpoint");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(f);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, 0, fmt::format("not JSON ({})", e.what()));
-  }
+  const nlohmann::json j = detail::read_json_file(path);
   if (!j.is_object() || !j.contains("poresift_percolate_checkpoint") || !j.contains("run") || !j.contains("step"))
     throw InputError(path, 0, "not a poresift percolate checkpoint");
   const nlohmann::json identity = run_identity(run);

@@ -25,6 +25,7 @@ LAYERS = [
     "throats",      # tessellation and constrictions
     "study",        # the paper's studies, plan and report
     "io",           # readers and writers
+    "reproduce",    # the paper's plan run case by case: drives the runs and io together
 ]
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*"poresift/([A-Za-z0-9_]+)/[^"]+"', re.MULTILINE)

@@ -15,6 +15,11 @@ namespace poresift::io {
 void write_csv(const std::filesystem::path& path, const study::Table& table,
                const std::vector<std::string>& comments = {});
 
+// Reads a table as write_csv writes it: "#" comment lines, a header of column names, rows of
+// numbers (an empty cell reads as NaN). Throws InputError with the file and line for a row of
+// another width or a cell that is not a number.
+study::Table read_csv(const std::filesystem::path& path);
+
 // Writes `contents` to `path` atomically (temporary file, then rename).
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents);
 

@@ -1,0 +1,720 @@
+#include "poresift/reproduce/reproduce.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "poresift/io/bed_config.hpp"
+#include "poresift/io/bed_file.hpp"
+#include "poresift/io/bed_output.hpp"
+#include "poresift/io/csv.hpp"
+#include "poresift/io/flat_json.hpp"
+#include "poresift/io/paper_plan.hpp"
+#include "poresift/io/percolation_output.hpp"
+#include "poresift/io/report.hpp"
+#include "poresift/io/study_cache.hpp"
+#include "poresift/percolation/run.hpp"
+#include "poresift/study/bed_recipe_run.hpp"
+#include "poresift/study/paper_closed_forms.hpp"
+#include "poresift/study/threshold_curves.hpp"
+
+namespace poresift::reproduce {
+namespace {
+
+// The paper's closed-form numbers that belong to a figure, as report rows.
+std::vector<study::ReportNumber> closed_form_numbers(const std::function<bool(const std::string&)>& belongs) {
+  std::vector<study::ReportNumber> rows;
+  for (const auto& c : study::paper_closed_form_comparisons()) {
+    if (!belongs(c.id)) continue;
+    study::ReportNumber n;
+    n.quantity = c.description;
+    n.paper = c.paper;
+    n.ours = c.poresift;
+    n.tolerance = c.tolerance;
+    n.note = c.note.empty() ? "tolerance: half a unit of the paper's last printed digit" : c.note;
+    rows.push_back(n);
+  }
+  return rows;
+}
+
+bool starts_with(const std::string& s, std::string_view p) { return s.rfind(p, 0) == 0; }
+
+// Figs. 2, 8, 9: closed forms; no cache needed (milliseconds).
+std::vector<study::ReportSection> closed_form_sections(const std::filesystem::path& dir, bool figures) {
+  const auto sub = dir / "thresholds";
+  std::filesystem::create_directories(sub);
+  const study::ForceCurveSpec force_spec;
+  const study::Table w = study::rt_vs_w();
+  const study::Table overlap = study::rt_vs_overlap();
+  const study::Table force = study::rt_vs_force(force_spec);
+  io::write_csv(sub / "fig02_rt_vs_w.csv", w, {"Vyas et al. Fig. 2: R_t vs size distribution half-width w"});
+  io::write_csv(sub / "fig08_rt_vs_overlap.csv", overlap, {"Vyas et al. Fig. 8: R_t vs overlap delta/D; empty = sealed"});
+  io::write_csv(sub / "fig09_rt_vs_force.csv", force,
+                {fmt::format("Vyas et al. Fig. 9: R_t vs pair force F; D = {} m, nu = {}, E* = E/(2(1-nu^2))",
+                             force_spec.diameter_m, force_spec.poisson_ratio)});
+  const auto fig = [&](const char* name) { return !figures ? std::vector<std::string>{} : std::vector<std::string>{std::string("thresholds/") + name}; };
+
+  study::ReportSection fig2;
+  fig2.id = "fig02";
+  fig2.title = "Fig. 2: trapping threshold R_t vs size half-width w (SSS, LLL, SLL, SSL)";
+  fig2.figures = fig("fig02_rt_vs_w.png");
+  fig2.data = {"thresholds/fig02_rt_vs_w.csv"};
+  fig2.numbers = closed_form_numbers([](const std::string& id) { return id == "Rt0" || starts_with(id, "Rt_w") || id == "Rt_pm10pct"; });
+  // R_t rises with w for every triad type (the paper's Fig. 2): checked on the curve itself.
+  bool rises = true;
+  for (std::size_t c = 1; c < w.columns.size(); ++c)
+    for (std::size_t r = 1; r < w.rows.size(); ++r)
+      if (std::isfinite(w.rows[r][c]) && std::isfinite(w.rows[r - 1][c]) && w.rows[r][c] + 1e-12 < w.rows[r - 1][c] &&
+          w.columns[c].find("SSS") != std::string::npos)
+        rises = false;
+  fig2.claims.push_back({"R_t of the SSS triad rises with w", rises, fmt::format("{} points of w in [0, 0.9]", w.rows.size())});
+
+  study::ReportSection fig8;
+  fig8.id = "fig08";
+  fig8.title = "Fig. 8: R_t vs overlap delta/D of identical spheres (Eq. 7)";
+  fig8.figures = fig("fig08_rt_vs_overlap.png");
+  fig8.data = {"thresholds/fig08_rt_vs_overlap.csv"};
+  fig8.numbers = closed_form_numbers([](const std::string& id) {
+    return starts_with(id, "Rt_overlap") || id == "sealing_overlap" || id == "overlap_limit_Rt7";
+  });
+  const auto column = [](const study::Table& t, const std::string& name) {
+    for (std::size_t c = 0; c < t.columns.size(); ++c)
+      if (t.columns[c] == name) return c;
+    throw std::logic_error("reproduce: no column " + name);
+  };
+  const std::size_t rt = column(overlap, "Rt");
+  bool overlap_rises = true;
+  for (std::size_t r = 1; r < overlap.rows.size(); ++r)
+    if (std::isfinite(overlap.rows[r][rt]) && std::isfinite(overlap.rows[r - 1][rt]) &&
+        overlap.rows[r][rt] < overlap.rows[r - 1][rt])
+      overlap_rises = false;
+  fig8.claims.push_back({"R_t rises with delta/D until the throat seals", overlap_rises,
+                         fmt::format("{} points of delta/D", overlap.rows.size())});
+
+  study::ReportSection fig9;
+  fig9.id = "fig09";
+  fig9.title = "Fig. 9: R_t vs pair force F for E = 0.1, 0.5, 1, 10 GPa (Hertz)";
+  fig9.figures = fig("fig09_rt_vs_force.png");
+  fig9.data = {"thresholds/fig09_rt_vs_force.csv"};
+  fig9.numbers = closed_form_numbers([](const std::string& id) { return starts_with(id, "Rt_F") || starts_with(id, "Rt_meanoverlap"); });
+  fig9.discussion =
+      "The paper's R_t = 9.84 at F = 6 N, E = 0.1 GPa is not reproduced by any convention for E* (poresift: 9.97; the "
+      "paper's value is R_t at F = 5.78 N, probably read off its Fig. 9). Its 6.57 at E = 10 GPa needs E* = "
+      "E/(2(1 - nu^2)) (its Eq. 9), not the E/(1 - nu^2) written under its Eq. 11 (docs/conventions.md).";
+  return {fig2, fig8, fig9};
+}
+
+// ---- the plan's cases: beds and fines runs, cached ----
+
+std::string number_text(double v) { return fmt::format("{:.17g}", v); }
+
+// One bed or fines run of the plan.
+struct CaseRun {
+  bool bed = true;
+  std::string name;
+  std::string label;
+  std::filesystem::path entry;  // its cache directory
+  std::size_t job = 0;          // index into the job list
+  bool cached = false;
+  double wall_time_s = 0.0;
+  io::FlatJson summary;  // its result.json
+};
+
+struct Runs {
+  std::vector<CaseRun> cases;
+  const CaseRun* find(std::string_view name) const {
+    for (const auto& c : cases)
+      if (c.name == name) return &c;
+    return nullptr;
+  }
+};
+
+// A case to run: its work, into its entry, and the jobs it waits for.
+struct Job {
+  std::size_t case_index = 0;
+  std::vector<std::size_t> after;
+  std::function<run::Outcome(const run::StopToken&)> work;
+};
+
+constexpr std::size_t kNoJob = static_cast<std::size_t>(-1);
+
+struct Schedule {
+  Runs runs;
+  std::vector<Job> jobs;
+};
+
+void write_result(const std::filesystem::path& entry, const std::string& summary) {
+  io::write_file_atomically(entry / "result.json", summary + "\n");
+}
+
+// `poresift bed --config entry/recipe.toml --out entry` in this process: resumed from the entry's
+// checkpoint when there is one, written into the entry.
+run::Outcome run_bed_case(const std::filesystem::path& entry, std::optional<std::size_t> particles, int threads,
+                          const run::StopToken& stop) {
+  const std::filesystem::path recipe_path = entry / "recipe.toml";
+  packing::BedRecipe recipe = io::read_bed_config(recipe_path);
+  if (particles) packing::set_particles(recipe, *particles);
+  std::optional<packing::ProtocolCheckpoint> checkpoint;
+  if (std::filesystem::is_regular_file(entry / "checkpoint.json")) {
+    checkpoint = io::read_bed_checkpoint(entry / "checkpoint.json", recipe);
+    if (checkpoint->n_particles != recipe.particles()) packing::set_particles(recipe, checkpoint->n_particles);
+    packing::set_seed(recipe, checkpoint->seed);
+  }
+  recipe.settling.threads = recipe.compression.threads = threads;
+  std::optional<bed::Bed> packing;
+  if (recipe.protocol == packing::BedProtocol::compression && !recipe.packing.empty()) packing = io::read_bed(recipe.packing);
+  study::BedRecipeRun bed_run(std::move(recipe), std::move(packing));
+  if (checkpoint) bed_run.restore(std::move(*checkpoint));
+  if (bed_run.run({}, stop) == run::Outcome::stopped) {
+    io::write_bed_checkpoint(entry, bed_run);
+    return run::Outcome::stopped;
+  }
+  io::remove_bed_checkpoint(entry);
+  const io::BedOutputLabels labels{recipe_path.string(), entry.string()};
+  io::write_bed_outputs(entry, bed_run, labels);
+  write_result(entry, io::bed_summary_json(bed_run, labels, -1));
+  return run::Outcome::finished;
+}
+
+// `poresift percolate --bed BED --out entry ...` in this process, likewise.
+run::Outcome run_fines_case(const std::filesystem::path& entry, const std::filesystem::path& bed_file,
+                            percolation::PercolationConfig config, bool vtk, const run::StopToken& stop) {
+  config.bed_source = bed_file.string();
+  percolation::PercolationRun fines(io::read_bed(bed_file), std::move(config));
+  if (std::filesystem::is_regular_file(entry / "checkpoint.json"))
+    fines.restore(io::read_percolation_checkpoint(entry / "checkpoint.json", fines));
+  if (fines.run({}, stop) == run::Outcome::stopped) {
+    io::write_percolation_checkpoint(entry, fines);
+    return run::Outcome::stopped;
+  }
+  io::write_percolation_outputs(entry, fines, {vtk, entry.string()});
+  write_result(entry, io::percolation_summary_json(fines.config(), fines.result(), entry.string(), -1));
+  return run::Outcome::finished;
+}
+
+// Every bed, then every fines run, with their cache entries; cached cases get no job. An entry's
+// key is the command line a case is (`bed --config recipe.toml ...`, `percolate --bed ...`), so
+// that entries stay valid across front ends.
+Schedule schedule(const study::PaperPlan& plan, bool quick, const std::filesystem::path& cache_root, int threads) {
+  const io::StudyCache cache(cache_root);
+  Schedule s;
+  std::map<std::string, std::size_t> bed_index;  // case name -> runs.cases index
+  const auto add_job = [&](std::size_t case_index, std::vector<std::size_t> after,
+                           std::function<run::Outcome(const run::StopToken&)> work) {
+    CaseRun& c = s.runs.cases[case_index];
+    if (io::StudyCache::complete(c.entry)) {
+      c.cached = true;
+      c.job = kNoJob;
+      return;
+    }
+    c.job = s.jobs.size();
+    s.jobs.push_back({case_index, std::move(after), std::move(work)});
+  };
+  // Beds that grow their own packing first: the others name their entry's packing.csv.
+  std::vector<const study::BedCase*> order;
+  for (const auto& b : plan.beds)
+    if (b.packing_from.empty()) order.push_back(&b);
+  for (const auto& b : plan.beds)
+    if (!b.packing_from.empty()) order.push_back(&b);
+  for (const study::BedCase* b : order) {
+    std::filesystem::path packing;
+    std::vector<std::size_t> after;
+    if (!b->packing_from.empty()) {
+      const CaseRun& from = s.runs.cases[bed_index.at(b->packing_from)];
+      // Relative to the derived recipe, which lives in its own entry: the cache can be moved.
+      packing = std::filesystem::path("..") / from.entry.filename() / "packing.csv";
+      if (from.job != kNoJob) after.push_back(from.job);
+    }
+    const std::string recipe = io::derived_bed_recipe(*b, packing);
+    std::string key = recipe + " bed --config recipe.toml --json --quiet";
+    if (quick) key += " --particles " + std::to_string(plan.quick.bed_particles);
+    CaseRun c;
+    c.bed = true;
+    c.name = b->name;
+    c.label = b->label;
+    c.entry = cache.entry(b->name, key);
+    bed_index[b->name] = s.runs.cases.size();
+    s.runs.cases.push_back(c);
+    const std::filesystem::path entry = c.entry;
+    io::write_file_atomically(entry / "recipe.toml", recipe);
+    const std::optional<std::size_t> particles = quick ? std::optional<std::size_t>(plan.quick.bed_particles) : std::nullopt;
+    add_job(s.runs.cases.size() - 1, after,
+            [entry, particles, threads](const run::StopToken& stop) { return run_bed_case(entry, particles, threads, stop); });
+  }
+  for (const auto& f : plan.fines) {
+    // A copy: the push_back below may move the cases, and a reference would then dangle.
+    const CaseRun bed = s.runs.cases[bed_index.at(f.bed)];
+    const double time = quick ? f.time_s * plan.quick.time_factor : f.time_s;
+    const std::size_t n = quick ? std::min(f.fines, plan.quick.fines) : f.fines;
+    const std::filesystem::path bed_file = bed.entry / "bed.csv";
+    std::string key = bed.entry.filename().string() + " percolate --bed " + bed_file.string() + " --R " + number_text(f.R) +
+                      " --fines " + std::to_string(n) + " --time " + number_text(time) + " --snapshots " +
+                      number_text(time) + " --seed 1 --scheme " + f.scheme + " --json --quiet --no-plot";
+    if (quick) key += " --no-vtk";
+    if (f.dt_s > 0.0) key += " --dt " + number_text(f.dt_s);
+    if (f.scheme != "synchronized" && f.scheme != "standard")
+      throw std::invalid_argument(fmt::format("fines case {}: scheme '{}'; allowed: synchronized, standard", f.name, f.scheme));
+    percolation::PercolationConfig config;
+    config.R = f.R;
+    config.n_fines = n;
+    config.time_s = time;
+    config.snapshot_times_s = {time};
+    config.seed = 1;
+    config.scheme = f.scheme == "standard" ? contact::TangentialScheme::standard : contact::TangentialScheme::synchronized;
+    if (f.dt_s > 0.0) config.dt_s = f.dt_s;
+    config.threads = threads;
+    CaseRun c;
+    c.bed = false;
+    c.name = f.name;
+    c.label = f.label;
+    c.entry = cache.entry(f.name, key);
+    s.runs.cases.push_back(c);
+    const std::filesystem::path entry = c.entry;
+    add_job(s.runs.cases.size() - 1, bed.job != kNoJob ? std::vector<std::size_t>{bed.job} : std::vector<std::size_t>{},
+            [entry, bed_file, config, vtk = !quick](const run::StopToken& stop) {
+              return run_fines_case(entry, bed_file, config, vtk, stop);
+            });
+  }
+  return s;
+}
+
+enum class JobState { waiting, running, done, stopped, failed };
+
+// Runs the jobs `parallel` at a time in dependency order. Stops starting new ones after a failure
+// or a stop (the running ones checkpoint and return); a job whose prerequisite did not finish
+// never starts. Returns false when stopped; throws the first failure.
+bool run_schedule(Schedule& s, std::size_t parallel, const run::ProgressCallback& progress, const run::StopToken& stop) {
+  using clock = std::chrono::steady_clock;
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::vector<JobState> state(s.jobs.size(), JobState::waiting);
+  std::size_t running = 0, done = 0;
+  std::string failure;
+  const std::size_t total = s.jobs.size();
+  const auto describe = [&](std::size_t j) {
+    const CaseRun& c = s.runs.cases[s.jobs[j].case_index];
+    return fmt::format("{} {}", c.bed ? "bed" : "fines", c.name);
+  };
+  const auto ready = [&](std::size_t j) {
+    for (std::size_t a : s.jobs[j].after)
+      if (state[a] != JobState::done) return false;
+    return true;
+  };
+  const auto worker = [&] {
+    std::unique_lock lock(mutex);
+    while (true) {
+      std::size_t next = kNoJob;
+      if (failure.empty() && !stop.requested())
+        for (std::size_t j = 0; j < total && next == kNoJob; ++j)
+          if (state[j] == JobState::waiting && ready(j)) next = j;
+      if (next == kNoJob) {
+        if (running == 0) break;
+        changed.wait(lock);
+        continue;
+      }
+      state[next] = JobState::running;
+      ++running;
+      if (progress) progress({static_cast<double>(done) / static_cast<double>(std::max<std::size_t>(total, 1)),
+                              fmt::format("  start {}", describe(next))});
+      lock.unlock();
+      const auto t0 = clock::now();
+      JobState result = JobState::done;
+      std::string error;
+      try {
+        result = s.jobs[next].work(stop) == run::Outcome::finished ? JobState::done : JobState::stopped;
+      } catch (const std::exception& e) {
+        result = JobState::failed;
+        error = e.what();
+      }
+      const double wall = std::chrono::duration<double>(clock::now() - t0).count();
+      lock.lock();
+      CaseRun& c = s.runs.cases[s.jobs[next].case_index];
+      c.wall_time_s = wall;
+      state[next] = result;
+      --running;
+      if (result == JobState::done) {
+        // Finished only once its summary is written: from now on the entry is trusted.
+        io::StudyCache::mark_complete(c.entry);
+        ++done;
+      } else if (result == JobState::failed && failure.empty()) {
+        failure = fmt::format("{} failed: {}", describe(next), error);
+      }
+      if (progress)
+        progress({static_cast<double>(done) / static_cast<double>(std::max<std::size_t>(total, 1)),
+                  fmt::format("[{}/{}] {} {} in {:.1f} s", done, total, describe(next),
+                              result == JobState::done ? "done" : (result == JobState::stopped ? "stopped" : "failed"), wall)});
+      changed.notify_all();
+    }
+    changed.notify_all();
+  };
+  std::vector<std::thread> team;
+  for (std::size_t k = 0; k < std::max<std::size_t>(1, std::min(parallel, total)); ++k) team.emplace_back(worker);
+  for (auto& t : team) t.join();
+  if (!failure.empty()) throw std::runtime_error(failure);
+  if (done < total) return false;
+  for (auto& c : s.runs.cases) c.summary = io::read_flat_json(c.entry / "result.json");
+  return true;
+}
+
+// ---- the quantities the plan's references name (study/paper_plan.hpp) ----
+
+struct Curve {
+  std::vector<double> x, y;
+  double at(double v) const {
+    if (x.empty()) return std::numeric_limits<double>::quiet_NaN();
+    if (v <= x.front()) return y.front();
+    if (v >= x.back()) return y.back();
+    const auto it = std::upper_bound(x.begin(), x.end(), v);
+    const std::size_t k = static_cast<std::size_t>(it - x.begin());
+    const double f = (v - x[k - 1]) / (x[k] - x[k - 1]);
+    return y[k - 1] + f * (y[k] - y[k - 1]);
+  }
+};
+
+// Two columns of a table written by io::write_csv, read back by io::read_csv.
+Curve read_columns(const std::filesystem::path& path, const std::string& cx, const std::string& cy) {
+  const study::Table t = io::read_csv(path);
+  const auto col = [&](const std::string& n) {
+    const auto it = std::find(t.columns.begin(), t.columns.end(), n);
+    if (it == t.columns.end()) throw std::runtime_error(fmt::format("{}: no column {}", path.string(), n));
+    return static_cast<std::size_t>(it - t.columns.begin());
+  };
+  const std::size_t ix = col(cx), iy = col(cy);
+  Curve c;
+  for (const auto& row : t.rows) {
+    c.x.push_back(row[ix]);
+    c.y.push_back(row[iy]);
+  }
+  return c;
+}
+
+class Quantities {
+ public:
+  explicit Quantities(const Runs& runs) : runs_(runs) {}
+
+  std::optional<double> operator()(std::string_view reference) const {
+    const study::Reference r = study::split_reference(reference);
+    const CaseRun* c = runs_.find(r.case_name);
+    if (c == nullptr) return std::nullopt;
+    const io::FlatJson& j = c->summary;
+    if (!c->bed) {
+      if (r.quantity == "normal_preferred") return j.text("depth_distribution.preferred") == "normal" ? 1.0 : 0.0;
+      return j.number(r.quantity);
+    }
+    if (r.quantity == "stress_zz") return j.number("stress.2.2");
+    if (r.quantity == "full_passage_R" || r.quantity == "R_at_Pp_0999") {
+      // Closed throats: P_p never reaches 1 (JSON null for +inf).
+      const std::string key = "throats." + r.quantity;
+      if (j.is_null(key)) return std::numeric_limits<double>::infinity();
+      return j.number(key);
+    }
+    if (r.quantity.rfind("freq_", 0) == 0) return j.number("throats.configuration_frequencies." + r.quantity.substr(5));
+    if (r.quantity == "Pp") return passing(*c).at(std::stod(r.argument));
+    if (r.quantity == "Pp_maxdiff") {
+      const CaseRun* other = runs_.find(r.argument);
+      if (other == nullptr) return std::nullopt;
+      const Curve& a = passing(*c);
+      const Curve& b = passing(*other);
+      double worst = 0.0;
+      for (std::size_t k = 0; k < a.x.size(); ++k) worst = std::max(worst, std::abs(a.y[k] - b.at(a.x[k])));
+      return worst;
+    }
+    if (r.quantity == "median_overlap" || r.quantity == "overlap_fraction_above") {
+      // From the PDF's bins: the resolution of a bin (1/50 of the largest overlap).
+      const Curve counts = read_columns(c->entry / "overlap_pdf.csv", "overlap_over_D", "count");
+      double total = 0.0;
+      for (const double n : counts.y) total += n;
+      if (total <= 0.0) return std::nullopt;
+      if (r.quantity == "overlap_fraction_above") {
+        const double x = std::stod(r.argument);
+        double above = 0.0;
+        for (std::size_t k = 0; k < counts.x.size(); ++k)
+          if (counts.x[k] > x) above += counts.y[k];
+        return above / total;
+      }
+      double below = 0.0;
+      for (std::size_t k = 0; k < counts.x.size(); ++k) {
+        below += counts.y[k];
+        if (below >= 0.5 * total) return counts.x[k];
+      }
+      return counts.x.back();
+    }
+    return j.number(r.quantity);
+  }
+
+  const Curve& passing(const CaseRun& c) const {
+    auto it = passing_.find(c.name);
+    if (it == passing_.end()) it = passing_.emplace(c.name, read_columns(c.entry / "passing.csv", "R", "Pp")).first;
+    return it->second;
+  }
+
+ private:
+  const Runs& runs_;
+  mutable std::map<std::string, Curve> passing_;
+};
+
+// ---- sections: their data files, their figures (one matplotlib run for all), the report ----
+
+std::filesystem::path latest_snapshot(const std::filesystem::path& entry, const char* prefix) {
+  std::filesystem::path best;
+  double best_t = -1.0;
+  for (const auto& f : std::filesystem::directory_iterator(entry)) {
+    const std::string name = f.path().filename().string();
+    if (name.rfind(prefix, 0) != 0 || f.path().extension() != ".csv") continue;
+    const double t = std::atof(name.substr(std::strlen(prefix)).c_str());
+    if (t > best_t) best_t = t, best = f.path();
+  }
+  if (best.empty()) throw std::runtime_error(fmt::format("no {}*.csv in {}", prefix, entry.string()));
+  return best;
+}
+
+const char* kind_name(study::FigureKind k) {
+  switch (k) {
+    case study::FigureKind::passing: return "passing";
+    case study::FigureKind::overlaps: return "overlaps";
+    case study::FigureKind::configurations: return "configurations";
+    case study::FigureKind::snapshots: return "snapshots";
+  }
+  return "?";
+}
+
+// Writes the section's data (what its figures show, for users to load) and returns the figure
+// manifests for plots/reproduce.py.
+nlohmann::json section_data(const study::SectionSpec& sec, const Runs& runs, const Quantities& q,
+                            const std::filesystem::path& dir, study::ReportSection& out) {
+  const auto sub = dir / sec.id;
+  std::filesystem::create_directories(sub);
+  nlohmann::json figures = nlohmann::json::array();
+  for (const auto& fig : sec.figures) {
+    const std::string stem = fig.file.substr(0, fig.file.size() - 4);
+    nlohmann::json m{{"kind", kind_name(fig.kind)}, {"out", (sub / fig.file).string()}, {"title", fig.title}};
+    nlohmann::json series = nlohmann::json::array();
+    const auto rel = [&](const std::string& name) {
+      out.data.push_back(sec.id + "/" + name);
+      return (sub / name).string();
+    };
+    switch (fig.kind) {
+      case study::FigureKind::passing: {
+        std::string csv = "# P_p(R) of the beds (columns by case)\nR";
+        const Curve& first = q.passing(*runs.find(fig.cases.front()));
+        for (const auto& name : fig.cases) csv += "," + name;
+        csv += "\n";
+        for (std::size_t k = 0; k < first.x.size(); ++k) {
+          csv += fmt::format("{:.6g}", first.x[k]);
+          for (const auto& name : fig.cases) csv += fmt::format(",{:.9g}", q.passing(*runs.find(name)).at(first.x[k]));
+          csv += "\n";
+        }
+        const std::string path = rel(stem + ".csv");
+        io::write_file_atomically(path, csv);
+        m["csv"] = path;
+        break;
+      }
+      case study::FigureKind::overlaps: {
+        std::string csv = "# PDFs of the pair overlaps delta/D of the beds\ncase,overlap_over_D,pdf,count\n";
+        for (const auto& name : fig.cases) {
+          const CaseRun& c = *runs.find(name);
+          const Curve pdf = read_columns(c.entry / "overlap_pdf.csv", "overlap_over_D", "pdf");
+          const Curve count = read_columns(c.entry / "overlap_pdf.csv", "overlap_over_D", "count");
+          for (std::size_t k = 0; k < pdf.x.size(); ++k)
+            csv += fmt::format("{},{:.9g},{:.9g},{:.0f}\n", name, pdf.x[k], pdf.y[k], count.y[k]);
+        }
+        const std::string path = rel(stem + ".csv");
+        io::write_file_atomically(path, csv);
+        m["csv"] = path;
+        break;
+      }
+      case study::FigureKind::configurations: {
+        std::string csv = "# relative frequencies of the throat configurations (by the sizes of the three spheres)\ncase,LLL,SLL,SSL,SSS\n";
+        for (const auto& name : fig.cases) {
+          csv += name;
+          for (const char* k : {"LLL", "SLL", "SSL", "SSS"}) csv += fmt::format(",{:.6g}", *q(name + ":freq_" + k));
+          csv += "\n";
+        }
+        const std::string path = rel(stem + ".csv");
+        io::write_file_atomically(path, csv);
+        m["csv"] = path;
+        break;
+      }
+      case study::FigureKind::snapshots: {
+        for (const auto& name : fig.cases) {
+          const CaseRun& c = *runs.find(name);
+          const std::string snap = rel(name + "_snapshot.csv");
+          const std::string depth = rel(name + "_depth.csv");
+          std::filesystem::copy_file(latest_snapshot(c.entry, "snapshot_t"), snap, std::filesystem::copy_options::overwrite_existing);
+          std::filesystem::copy_file(latest_snapshot(c.entry, "depth_t"), depth, std::filesystem::copy_options::overwrite_existing);
+          series.push_back({{"case", name},
+                            {"label", c.label},
+                            {"snapshot", snap},
+                            {"depth", depth},
+                            {"trapped_fraction", c.summary.number("trapped_fraction").value_or(0.0)},
+                            {"time", c.summary.number("time").value_or(0.0)}});
+        }
+        break;
+      }
+    }
+    if (fig.kind != study::FigureKind::snapshots) {
+      for (const auto& name : fig.cases) {
+        const CaseRun& c = *runs.find(name);
+        const bool dashed = std::find(fig.dashed.begin(), fig.dashed.end(), name) != fig.dashed.end();
+        series.push_back({{"case", name}, {"label", c.label}, {"dashed", dashed}});
+      }
+    }
+    m["series"] = series;
+    figures.push_back(m);
+    out.figures.push_back(sec.id + "/" + fig.file);
+  }
+  return figures;
+}
+
+study::ReportSection evaluate_section(const study::SectionSpec& sec, const Quantities& q) {
+  study::ReportSection out;
+  out.id = sec.id;
+  out.title = sec.title;
+  out.discussion = sec.discussion;
+  const study::QuantityLookup lookup = [&](std::string_view ref) { return q(ref); };
+  for (const auto& n : sec.numbers) {
+    study::ReportNumber r;
+    r.quantity = n.quantity;
+    r.paper = n.paper;
+    r.tolerance = n.tolerance;
+    r.unit = n.unit;
+    r.note = n.note;
+    try {
+      r.ours = study::evaluate_expression(n.expression, lookup);
+    } catch (const std::exception& e) {
+      r.note = fmt::format("not computed: {}. {}", e.what(), n.note);
+    }
+    out.numbers.push_back(std::move(r));
+  }
+  for (const auto& c : sec.claims) {
+    study::ReportClaim r{c.claim, true, {}};
+    for (const auto& cond : c.conditions) {
+      try {
+        const study::ConditionResult cr = study::evaluate_condition(cond, lookup);
+        r.holds = r.holds && cr.holds;
+        r.evidence += (r.evidence.empty() ? "" : "; ") + cr.evidence;
+      } catch (const std::exception& e) {
+        r.holds = false;
+        r.evidence += (r.evidence.empty() ? "" : "; ") + fmt::format("not computed: {}", e.what());
+      }
+    }
+    out.claims.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace
+
+struct ReproduceRun::Impl {
+  ReproduceConfig config;
+  ReproduceResult result;
+};
+
+ReproduceRun::ReproduceRun(ReproduceConfig config) : impl_(std::make_unique<Impl>()) {
+  impl_->config = std::move(config);
+  if (impl_->config.out.empty()) throw std::invalid_argument("reproduce: no output folder");
+}
+ReproduceRun::~ReproduceRun() = default;
+const ReproduceResult& ReproduceRun::result() const noexcept { return impl_->result; }
+const ReproduceConfig& ReproduceRun::config() const noexcept { return impl_->config; }
+
+run::Outcome ReproduceRun::run(const run::ProgressCallback& progress, const run::StopToken& stop) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  const ReproduceConfig& o = impl_->config;
+  const study::PaperPlan& plan = o.plan;
+  const std::filesystem::path& dir = o.out;
+  std::filesystem::create_directories(dir);
+  ReproduceResult& result = impl_->result;
+  result = {};
+  study::Report& report = result.report;
+  report.title = "poresift reproduces Vyas, Gao, Umbanhowar, Ottino & Lueptow, \"Impacts of packed bed polydispersity "
+                 "and deformation on fine particle transport\"";
+  report.quick = o.quick;
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t parallel = o.jobs > 0 ? o.jobs : hw;
+  const std::size_t threads_per_case = std::max<std::size_t>(1, hw / parallel);
+  report.machine = fmt::format("{} hardware threads; {} jobs at a time, {} thread{} each; plan {}", hw, parallel,
+                               threads_per_case, threads_per_case == 1 ? "" : "s", plan.source.string());
+
+  if (progress) progress({0.0, "closed forms (Figs. 2, 8, 9)"});
+  std::vector<study::ReportSection> sections = closed_form_sections(dir, o.figures);
+  result.thresholds_dir = dir / "thresholds";
+
+  const std::filesystem::path cache_root = dir / (o.quick ? "cache-quick" : "cache");
+  Schedule s = schedule(plan, o.quick, cache_root, static_cast<int>(threads_per_case));
+  result.cases_cached = s.runs.cases.size() - s.jobs.size();
+  if (progress)
+    progress({0.0, fmt::format("{} beds and fines runs: {} cached, {} to run ({} at a time)", s.runs.cases.size(),
+                               result.cases_cached, s.jobs.size(), parallel)});
+  const bool finished = run_schedule(s, parallel, progress, stop);
+  for (const auto& c : s.runs.cases) result.cases.push_back({c.name, c.bed, c.cached, c.wall_time_s});
+  if (!finished) return run::Outcome::stopped;
+
+  const Quantities q(s.runs);
+  nlohmann::json manifest{{"figures", nlohmann::json::array()}};
+  for (const auto& sec : plan.sections) {
+    study::ReportSection out = evaluate_section(sec, q);
+    nlohmann::json figs = section_data(sec, s.runs, q, dir, out);
+    for (auto& f : figs) manifest["figures"].push_back(f);
+    if (!o.figures) out.figures.clear();
+    bool cached = true;
+    double wall = 0.0;
+    for (const auto& c : s.runs.cases) {
+      bool used = false;
+      for (const auto& f : sec.figures) used = used || std::find(f.cases.begin(), f.cases.end(), c.name) != f.cases.end();
+      if (!used) continue;
+      cached = cached && c.cached;
+      wall += c.wall_time_s;
+    }
+    out.cached = cached;
+    out.wall_time_s = wall;
+    sections.push_back(std::move(out));
+  }
+  std::stable_sort(sections.begin(), sections.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  report.sections = std::move(sections);
+  if (o.figures) {
+    result.figures_manifest = dir / "figures.json";
+    io::write_file_atomically(result.figures_manifest, manifest.dump(1) + "\n");
+    if (o.draw_figures) o.draw_figures(result.thresholds_dir, result.figures_manifest);
+  }
+  report.wall_time_s = std::chrono::duration<double>(clock::now() - t0).count();
+  io::write_report(dir, report);
+  result.totals = study::totals(report);
+  return run::Outcome::finished;
+}
+
+std::string summary_json(const ReproduceRun& run, int indent) {
+  const ReproduceResult& r = run.result();
+  const std::filesystem::path& dir = run.config().out;
+  const nlohmann::json j{{"out", dir.string()},
+                         {"report", (dir / "report.md").string()},
+                         {"quick", run.config().quick},
+                         {"sections", r.report.sections.size()},
+                         {"cases", r.cases.size()},
+                         {"cases_cached", r.cases_cached},
+                         {"numbers_agree", r.totals.numbers_agree},
+                         {"numbers_differ", r.totals.numbers_differ},
+                         {"numbers_not_compared", r.totals.numbers_not_compared},
+                         {"claims_hold", r.totals.claims_hold},
+                         {"claims_fail", r.totals.claims_fail},
+                         {"wall_time_s", r.report.wall_time_s}};
+  return j.dump(indent);
+}
+
+}  // namespace poresift::reproduce
