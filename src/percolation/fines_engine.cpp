@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <variant>
 #include <utility>
 
 #include "poresift/bed/bed.hpp"
@@ -211,10 +212,10 @@ struct Batch {
 // contraction gives every lane the bits of the scalar code.
 // The law's parameters are copied into a local first: read through the reference, GCC cannot
 // prove them loop-invariant against the stores and does not vectorise at all.
-template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
-PORESIFT_BODY void law_body(Batch& batch, std::size_t count, const contact::HertzMindlinPair& law_in,
+template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
+PORESIFT_BODY void law_body(Batch& batch, std::size_t count, const typename Law::Pair& law_in,
                             double dt_s) noexcept {
-  const contact::HertzMindlinPair law = law_in;
+  const typename Law::Pair law = law_in;
   double* __restrict dx = batch.a(Batch::DX);
   double* __restrict dy = batch.a(Batch::DY);
   double* __restrict dz = batch.a(Batch::DZ);
@@ -246,8 +247,7 @@ PORESIFT_BODY void law_body(Batch& batch, std::size_t count, const contact::Hert
     Vec3 xi{hx[c], hy[c], hz[c]};
     contact::update_tangential_history(xi, g.tangential_velocity_m_s, dt_s, g.velocity_normal, g.normal, kScheme);
     contact::ContactForces f =
-        contact::spring_dashpot_force<kLimit, kLimitForce, kRolling>(contact::hertz_mindlin_coefficients(law, g), sw, g,
-                                                                    xi);
+        contact::spring_dashpot_force<kLimit, kLimitForce, kRolling>(Law::coefficients(law, g), sw, g, xi);
     hx[c] = xi.x;
     hy[c] = xi.y;
     hz[c] = xi.z;
@@ -379,10 +379,10 @@ PORESIFT_BODY void set_drift_body(ContactSet& cs, double dt, const Periodic& pb)
 // contact law as law_body evaluates it, kept only where the sphere still touches), the second
 // half kick, |v|^2 and the count of steps without a change of position. A slot whose sphere no
 // longer touches adds nothing and keeps its history; SEP counts them (the caller lets them go).
-template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
-PORESIFT_BODY void set_forces_body(ContactSet& cs, const contact::HertzMindlinPair& law_in, double dt_s,
+template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
+PORESIFT_BODY void set_forces_body(ContactSet& cs, const typename Law::Pair& law_in, double dt_s,
                                    const Periodic& pb) noexcept {
-  const contact::HertzMindlinPair law = law_in;
+  const typename Law::Pair law = law_in;
   const Periodic pr = pb;
   const std::size_t n = cs.padded(cs.size());
   const double* __restrict x = cs.a(ContactSet::X);
@@ -447,7 +447,7 @@ PORESIFT_BODY void set_forces_body(ContactSet& cs, const contact::HertzMindlinPa
       Vec3 xi{hx[p], hy[p], hz[p]};
       contact::update_tangential_history(xi, g.tangential_velocity_m_s, dt_s, g.velocity_normal, g.normal, kScheme);
       contact::ContactForces f = contact::spring_dashpot_force<kLimit, kLimitForce, kRolling>(
-          contact::hertz_mindlin_coefficients(law, g), sw, g, xi);
+          Law::coefficients(law, g), sw, g, xi);
       hx[p] = on ? xi.x : hx[p];
       hy[p] = on ? xi.y : hy[p];
       hz[p] = on ? xi.z : hz[p];
@@ -479,10 +479,19 @@ PORESIFT_BODY void set_forces_body(ContactSet& cs, const contact::HertzMindlinPa
 struct Kernels {
   void (*free_vertical)(double*, std::size_t, std::size_t, std::size_t, double, double) noexcept;
   void (*free_general)(double*, std::size_t, std::size_t, std::size_t, double, double) noexcept;
-  void (*law)(Batch&, std::size_t, const contact::HertzMindlinPair&, double) noexcept;
+  // The law's kernels take its pair (a const Law::Pair*) as an address: the table is chosen once,
+  // for the law of the configuration, so the engine's loops do not depend on which law it is.
+  void (*law)(Batch&, std::size_t, const void*, double) noexcept;
   void (*set_drift)(ContactSet&, double, const Periodic&) noexcept;
-  void (*set_forces)(ContactSet&, const contact::HertzMindlinPair&, double, const Periodic&) noexcept;
+  void (*set_forces)(ContactSet&, const void*, double, const Periodic&) noexcept;
+  contact::ContactForces (*floor_force)(const void*, const contact::ContactGeometry&, Vec3&) noexcept;
 };
+
+// The floor contact (the rare path, one fine at a time): contact::force_in_contact of the law.
+template <class Law>
+contact::ContactForces floor_force(const void* law, const contact::ContactGeometry& g, Vec3& xi_m) noexcept {
+  return contact::force_in_contact<Law>(*static_cast<const typename Law::Pair*>(law), g, xi_m);
+}
 
 #define PORESIFT_KERNEL_SET(ATTR, SUFFIX)                                                                          \
   template <bool kVertical>                                                                                        \
@@ -490,20 +499,28 @@ struct Kernels {
                           double step) noexcept {                                                                  \
     free_body<kVertical>(h, cap, begin, end, dt, step);                                                            \
   }                                                                                                                \
-  template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>           \
-  ATTR void law_##SUFFIX(Batch& b, std::size_t count, const contact::HertzMindlinPair& law, double dt) noexcept { \
-    law_body<kScheme, kLimit, kLimitForce, kRolling>(b, count, law, dt);                                           \
+  template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce,                           \
+            contact::RollingResistance kRolling>                                                                   \
+  ATTR void law_##SUFFIX(Batch& b, std::size_t count, const void* law, double dt) noexcept {                       \
+    law_body<Law, kScheme, kLimit, kLimitForce, kRolling>(b, count, *static_cast<const typename Law::Pair*>(law),   \
+                                                          dt);                                                     \
   }                                                                                                                \
   ATTR void set_drift_##SUFFIX(ContactSet& cs, double dt, const Periodic& pr) noexcept { set_drift_body(cs, dt, pr); } \
-  template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>  \
-  ATTR void set_forces_##SUFFIX(ContactSet& cs, const contact::HertzMindlinPair& law, double dt,                   \
-                                const Periodic& pr) noexcept {                                                     \
-    set_forces_body<kScheme, kLimit, kLimitForce, kRolling>(cs, law, dt, pr);                                      \
+  template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce,                           \
+            contact::RollingResistance kRolling>                                                                   \
+  ATTR void set_forces_##SUFFIX(ContactSet& cs, const void* law, double dt, const Periodic& pr) noexcept {         \
+    set_forces_body<Law, kScheme, kLimit, kLimitForce, kRolling>(cs, *static_cast<const typename Law::Pair*>(law), \
+                                                                 dt, pr);                                          \
   }                                                                                                                \
-  template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>  \
+  template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce,                           \
+            contact::RollingResistance kRolling>                                                                   \
   Kernels kernels_##SUFFIX() noexcept {                                                                            \
-    return {&free_##SUFFIX<true>, &free_##SUFFIX<false>, &law_##SUFFIX<kScheme, kLimit, kLimitForce, kRolling>,    \
-            &set_drift_##SUFFIX, &set_forces_##SUFFIX<kScheme, kLimit, kLimitForce, kRolling>};                    \
+    return {&free_##SUFFIX<true>,                                                                                  \
+            &free_##SUFFIX<false>,                                                                                 \
+            &law_##SUFFIX<Law, kScheme, kLimit, kLimitForce, kRolling>,                                            \
+            &set_drift_##SUFFIX,                                                                                   \
+            &set_forces_##SUFFIX<Law, kScheme, kLimit, kLimitForce, kRolling>,                                     \
+            &floor_force<Law>};                                                                                    \
   }
 
 PORESIFT_KERNEL_SET(PORESIFT_BASE, base)
@@ -521,31 +538,32 @@ Vectorization best_vectorization() noexcept {
   return Vectorization::baseline;
 }
 
-template <TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
+template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
 Kernels pick_kernels(Vectorization v) noexcept {
 #if PORESIFT_HAVE_ISA_VARIANTS
-  if (v == Vectorization::avx512) return kernels_avx512<kScheme, kLimit, kLimitForce, kRolling>();
-  if (v == Vectorization::avx2) return kernels_avx2<kScheme, kLimit, kLimitForce, kRolling>();
+  if (v == Vectorization::avx512) return kernels_avx512<Law, kScheme, kLimit, kLimitForce, kRolling>();
+  if (v == Vectorization::avx2) return kernels_avx2<Law, kScheme, kLimit, kLimitForce, kRolling>();
 #endif
   (void)v;
-  return kernels_base<kScheme, kLimit, kLimitForce, kRolling>();
+  return kernels_base<Law, kScheme, kLimit, kLimitForce, kRolling>();
 }
-template <TangentialScheme kScheme, CoulombLimit kLimit>
+template <class Law, TangentialScheme kScheme, CoulombLimit kLimit>
 Kernels pick_kernels(Vectorization v, bool limit_force, contact::RollingResistance rolling) noexcept {
   using R = contact::RollingResistance;
   if (rolling == R::on)
-    return limit_force ? pick_kernels<kScheme, kLimit, true, R::on>(v) : pick_kernels<kScheme, kLimit, false, R::on>(v);
-  return limit_force ? pick_kernels<kScheme, kLimit, true, R::off>(v) : pick_kernels<kScheme, kLimit, false, R::off>(v);
+    return limit_force ? pick_kernels<Law, kScheme, kLimit, true, R::on>(v) : pick_kernels<Law, kScheme, kLimit, false, R::on>(v);
+  return limit_force ? pick_kernels<Law, kScheme, kLimit, true, R::off>(v) : pick_kernels<Law, kScheme, kLimit, false, R::off>(v);
 }
+template <class Law>
 Kernels pick_kernels(Vectorization v, TangentialScheme scheme, CoulombLimit limit, bool limit_force,
                      contact::RollingResistance rolling) noexcept {
   using S = TangentialScheme;
   using L = CoulombLimit;
   if (scheme == S::synchronized)
-    return limit == L::spring_only ? pick_kernels<S::synchronized, L::spring_only>(v, limit_force, rolling)
-                                   : pick_kernels<S::synchronized, L::total_force>(v, limit_force, rolling);
-  return limit == L::spring_only ? pick_kernels<S::standard, L::spring_only>(v, limit_force, rolling)
-                                 : pick_kernels<S::standard, L::total_force>(v, limit_force, rolling);
+    return limit == L::spring_only ? pick_kernels<Law, S::synchronized, L::spring_only>(v, limit_force, rolling)
+                                   : pick_kernels<Law, S::synchronized, L::total_force>(v, limit_force, rolling);
+  return limit == L::spring_only ? pick_kernels<Law, S::standard, L::spring_only>(v, limit_force, rolling)
+                                 : pick_kernels<Law, S::standard, L::total_force>(v, limit_force, rolling);
 }
 
 bool finite(const Vec3& v) noexcept { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
@@ -567,8 +585,15 @@ struct FinesEngine::Impl {
   TimeStepReport report;
   double reference_d = 0.0;
   double floor_z = 0.0;
-  contact::HertzMindlinPair pair_law;   // (bed, fine): i is the bed sphere
-  contact::HertzMindlinPair floor_law;  // (fine, floor)
+  // The configured law's pairs: [0] (bed, fine), i the bed sphere; [1] (fine, floor). The kernels
+  // (picked for that law) take them by address.
+  contact::PairTables laws;
+  const void* pair_law() const noexcept {
+    return std::visit([](const auto& t) -> const void* { return &t.pairs[0]; }, laws);
+  }
+  const void* floor_law() const noexcept {
+    return std::visit([](const auto& t) -> const void* { return &t.pairs[1]; }, laws);
+  }
   contact::PlaneWall floor_plane;
   Periodic periodic{};
   Kernels kernels{};
@@ -651,12 +676,6 @@ FinesEngine::Impl::Impl(const bed::Bed& bed, const EngineConfig& cfg, double max
   const bed::Box& box = index.box();
   periodic = {box.lo.x, box.lo.y, box.lo.x + box.length(0), box.lo.y + box.length(1), box.length(0), box.length(1),
               0.5 * box.length(0), 0.5 * box.length(1)};
-  pair_law = contact::make_hertz_mindlin_pair(config.bed_material, config.fine_material, config.coulomb_limit);
-  pair_law.limit_force = config.limit_force;
-  pair_law.tangential_damping = config.tangential_damping;
-  floor_law = contact::make_hertz_mindlin_pair(config.fine_material, config.floor_material, config.coulomb_limit);
-  floor_law.limit_force = config.limit_force;
-  floor_law.tangential_damping = config.tangential_damping;
   // dem::plane_of(fixed_wall(2, true, floor_z)).
   floor_plane.point_m = Vec3{0.0, 0.0, floor_z};
   floor_plane.normal = Vec3{0.0, 0.0, 1.0};
@@ -664,8 +683,19 @@ FinesEngine::Impl::Impl(const bed::Bed& bed, const EngineConfig& cfg, double max
   if (config.vectorization == Vectorization::automatic) config.vectorization = best_vectorization();
   if (config.vectorization > best_vectorization())
     throw std::invalid_argument("percolation::FinesEngine: this processor lacks the requested vector instructions");
-  kernels = pick_kernels(config.vectorization, config.scheme, config.coulomb_limit, config.limit_force,
-                         contact::rolling_of(pair_law.rolling_friction));
+  std::visit(
+      [&](const auto& q) {
+        using Law = contact::law_of<std::decay_t<decltype(q)>>;
+        if (const std::string problem = Law::validate(q); !problem.empty()) refuse(problem);
+        const contact::LawOptions o{config.coulomb_limit, config.limit_force, config.tangential_damping};
+        contact::ContactLaws::Table<Law> t;
+        t.pairs = {Law::make_pair(config.bed_material, config.fine_material, q, o),
+                   Law::make_pair(config.fine_material, config.floor_material, q, o)};
+        kernels = pick_kernels<Law>(config.vectorization, config.scheme, config.coulomb_limit, config.limit_force,
+                                    contact::rolling_of(t.pairs[0].rolling_friction));
+        laws = std::move(t);
+      },
+      config.law);
   if (config.block_size == 0) config.block_size = 256;
   set_speed2 = std::max(kCycleSpeedM_s, config.rest_speed_m_s) * std::max(kCycleSpeedM_s, config.rest_speed_m_s);
   vertical = config.gravity_m_s2.x == 0.0 && config.gravity_m_s2.y == 0.0 && !std::signbit(config.gravity_m_s2.x) &&
@@ -1249,7 +1279,7 @@ void FinesEngine::Impl::evaluate(Block& b, Scratch& s, EngineCounters& c, std::s
   }
 
   // The law, vectorised across the block's contacts.
-  if (count > 0) kernels.law(bt, count, pair_law, history_dt);
+  if (count > 0) kernels.law(bt, count, pair_law(), history_dt);
   c.pair_evaluations += count;
   const double* bfx = bt.a(Batch::FX);
   const double* bfy = bt.a(Batch::FY);
@@ -1294,7 +1324,7 @@ void FinesEngine::Impl::evaluate(Block& b, Scratch& s, EngineCounters& c, std::s
       const contact::ContactGeometry geo = contact::sphere_wall_geometry(sp, floor_plane);
       contact::update_tangential_history(d.floor_xi, geo.tangential_velocity_m_s, history_dt, geo.velocity_normal,
                                          geo.normal, config.scheme);
-      const contact::ContactForces cf = contact::hertz_mindlin_force_in_contact(floor_law, geo, d.floor_xi);
+      const contact::ContactForces cf = kernels.floor_force(floor_law(), geo, d.floor_xi);
       f += cf.force_on_i_n;
       t += cf.torque_on_i_n_m;
       ++c.floor_evaluations;
@@ -1410,7 +1440,7 @@ void FinesEngine::Impl::advance(Block& b, std::size_t step0, std::size_t steps, 
       if (!look_up(b, s, c, w, step_no)) s.work.push_back(w);
     }
     if (cs.size() > 0) {
-      kernels.set_forces(cs, pair_law, dt, periodic);
+      kernels.set_forces(cs, pair_law(), dt, periodic);
       set_step(b, s, c, step_no, freeze);
     }
     if (!s.work.empty()) evaluate(b, s, c, step_no, dt, false, freeze);
@@ -1478,8 +1508,11 @@ FinesEngine::FinesEngine(const bed::Bed& bed, std::vector<Fine> fines, const Eng
     t.rayleigh_fraction = m.config.dt_s / t.rayleigh_time_s;
     const double m_min = dem::sphere_mass(r_min, m.config.fine_material.density_kg_m3);
     const double r_star = contact::effective_radius(bed.min_radius(), r_min);
-    t.hertz_time_1m_s_s = dem::hertz_contact_time(m_min, r_star, m.pair_law.effective_modulus_pa, 1.0);
-    t.hertz_time_01m_s_s = dem::hertz_contact_time(m_min, r_star, m.pair_law.effective_modulus_pa, 0.1);
+    // E* of the bed and fine materials (Hertz-Mindlin's, whatever the law: the impact-time scale).
+    const double e_star =
+        contact::effective_modulus(contact::elastic(m.config.bed_material), contact::elastic(m.config.fine_material));
+    t.hertz_time_1m_s_s = dem::hertz_contact_time(m_min, r_star, e_star, 1.0);
+    t.hertz_time_01m_s_s = dem::hertz_contact_time(m_min, r_star, e_star, 0.1);
     t.steps_per_contact_1m_s = t.hertz_time_1m_s_s / m.config.dt_s;
     t.steps_per_contact_01m_s = t.hertz_time_01m_s_s / m.config.dt_s;
     if (std::isfinite(m.config.max_rayleigh_fraction) && t.rayleigh_fraction > m.config.max_rayleigh_fraction) {
@@ -1679,11 +1712,20 @@ double contact_law_seconds_per_evaluation(const EngineConfig& config, double bed
   if (!(bed_radius_m > 0.0) || !(fine_radius_m > 0.0)) refuse("contact_law_seconds_per_evaluation: radii must be > 0");
   Vectorization v = config.vectorization == Vectorization::automatic ? best_vectorization() : config.vectorization;
   if (v > best_vectorization()) refuse("this processor lacks the requested vector instructions");
-  contact::HertzMindlinPair law = contact::make_hertz_mindlin_pair(config.bed_material, config.fine_material, config.coulomb_limit);
-  const Kernels k = pick_kernels(v, config.scheme, config.coulomb_limit, config.limit_force,
-                                 contact::rolling_of(law.rolling_friction));
-  law.limit_force = config.limit_force;
-  law.tangential_damping = config.tangential_damping;
+  contact::PairTables table;
+  const Kernels k = std::visit(
+      [&](const auto& q) {
+        using Law = contact::law_of<std::decay_t<decltype(q)>>;
+        const contact::LawOptions o{config.coulomb_limit, config.limit_force, config.tangential_damping};
+        contact::ContactLaws::Table<Law> t;
+        t.pairs = {Law::make_pair(config.bed_material, config.fine_material, q, o)};
+        const Kernels picked = pick_kernels<Law>(v, config.scheme, config.coulomb_limit, config.limit_force,
+                                                 contact::rolling_of(t.pairs[0].rolling_friction));
+        table = std::move(t);
+        return picked;
+      },
+      config.law);
+  const void* law = std::visit([](const auto& t) -> const void* { return t.pairs.data(); }, table);
   const double m = dem::sphere_mass(fine_radius_m, config.fine_material.density_kg_m3);
   Batch b;
   b.reserve(batch);

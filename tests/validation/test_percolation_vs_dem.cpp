@@ -65,7 +65,8 @@ Case make_case(std::size_t n_bed, std::size_t n_fines, double size_ratio) {
   return c;
 }
 
-dem::Simulation make_dem(const Case& c, contact::TangentialScheme scheme, bool limit_force, int threads) {
+dem::Simulation make_dem(const Case& c, contact::TangentialScheme scheme, bool limit_force, int threads,
+                         const contact::LawParameters& law = contact::HertzMindlinLaw::Parameters{}) {
   dem::Particles p;
   const std::uint32_t bed_group = p.groups.add({"bed", true});
   const std::uint32_t fine_group = p.groups.add({"fines", false});
@@ -81,6 +82,7 @@ dem::Simulation make_dem(const Case& c, contact::TangentialScheme scheme, bool l
   cfg.gravity_m_s2 = {0.0, 0.0, -9.81};
   cfg.scheme = scheme;
   cfg.limit_force = limit_force;
+  cfg.law = law;
   cfg.skin_m = 0.5e-3;
   cfg.max_time_step_fraction = 0.5;  // the fines engine's guard (fines_engine.hpp)
   cfg.threads = threads;
@@ -92,12 +94,14 @@ struct EngineOptions {
   bool limit_force = false;
   bool freeze = true;       // fixed points and cycles (exact)
   std::size_t rest = 4000;  // at rest for good (positions exact); 0: off
+  contact::LawParameters law = contact::HertzMindlinLaw::Parameters{};
 };
 
 percolation::FinesEngine make_engine(const Case& c, const EngineOptions& o, int threads) {
   percolation::EngineConfig cfg;
   cfg.dt_s = kDt;
   cfg.scheme = o.scheme;
+  cfg.law = o.law;
   cfg.limit_force = o.limit_force;
   cfg.floor_mode = percolation::FloorMode::wall;
   cfg.floor_z_m = 0.0;
@@ -151,7 +155,7 @@ struct Outcome {
 // resting one's: its position equal, its velocities within round-off.
 Outcome expect_same_trajectories(double size_ratio, const EngineOptions& o, int chunks = kChunks) {
   const Case c = make_case(kBedSpheres, kFines, size_ratio);
-  dem::Simulation sim = make_dem(c, o.scheme, o.limit_force, 1);
+  dem::Simulation sim = make_dem(c, o.scheme, o.limit_force, 1, o.law);
   percolation::FinesEngine engine = make_engine(c, o, 2);
   Outcome out;
   for (int chunk = 0; chunk < chunks; ++chunk) {
@@ -210,6 +214,26 @@ TEST(PercolationVsDem, FloorSameTrajectories) {
   o.rest = 0;
   const Outcome out = expect_same_trajectories(9.0, o);
   EXPECT_GT(out.floor, kFines / 4);
+}
+
+// The engines take any registered contact law (contact/laws.hpp) and agree on it exactly: the
+// linear spring-dashpot and Hooke with viscous damping (k_n = 2000 N/m: the fines' contact time
+// pi sqrt(m/k_n) is about 11 steps of 5 us), limit_force on and off.
+TEST(PercolationVsDem, EveryRegisteredLawSameTrajectories) {
+  if (!have_bed()) GTEST_SKIP() << "no " << kBedData;
+  const contact::LawParameters laws[] = {
+      contact::LinearLaw::Parameters{.normal_stiffness_n_m = 2e3},
+      contact::HookeViscousLaw::Parameters{.normal_stiffness_n_m = 2e3, .normal_damping_n_s_m = 0.02}};
+  for (const auto& law : laws) {
+    for (const bool limit_force : {false, true}) {
+      EngineOptions o;
+      o.rest = 0;
+      o.law = law;
+      o.limit_force = limit_force;
+      const Outcome out = expect_same_trajectories(6.5, o, 10);  // 20,000 steps
+      EXPECT_GT(out.pair_laws, 3000u) << contact::law_name(law);  // the fines did reach the bed
+    }
+  }
 }
 
 // The engine's defaults: fines at rest for good are no longer integrated. Their positions stay

@@ -1,12 +1,13 @@
 #pragma once
 // A dedicated engine for fines percolating through a frozen bed (Vyas et al., Secs. 2.2 and 3.x:
-// single fine particles that touch the bed but not each other, Hertz-Mindlin, gravity, a floor).
+// single fine particles that touch the bed but not each other, Hertz-Mindlin or any other
+// registered contact law (EngineConfig::law), gravity, a floor).
 //
 // It integrates each fine by exactly the fixed-step scheme of dem::Simulation, bit for bit: the
 // same velocity-Verlet arithmetic (half kick, drift with the periodic wrap, forces at x(t+dt)
 // with v(t+dt/2), half kick), the same contact geometry and law (contact::sphere_sphere_geometry,
-// update_tangential_history, spring_dashpot_force through hertz_mindlin_coefficients; the floor
-// through sphere_wall_geometry and hertz_mindlin_force_in_contact), with the bed sphere as i and
+// update_tangential_history, spring_dashpot_force through the law's coefficients; the floor
+// through sphere_wall_geometry and contact::force_in_contact), with the bed sphere as i and
 // the fine as j, and the pair forces summed in increasing bed-sphere index and then the floor,
 // as the DEM's per-particle reduction does. tests/validation/test_percolation_vs_dem.cpp holds
 // the two engines to identical trajectories, with limit_force on or off: both engines' vectorised
@@ -59,6 +60,7 @@
 
 #include "poresift/bed/bed.hpp"
 #include "poresift/contact/hertz_mindlin.hpp"
+#include "poresift/contact/laws.hpp"
 #include "poresift/contact/material.hpp"
 #include "poresift/contact/tangential_history.hpp"
 #include "poresift/geometry/vec3.hpp"
@@ -109,6 +111,9 @@ struct EngineConfig {
   contact::Material bed_material = paper_material;
   contact::Material floor_material = paper_material;
   contact::TangentialScheme scheme = contact::TangentialScheme::synchronized;
+  // The contact law (any registered in contact/laws.hpp), Hertz-Mindlin by default, as
+  // dem::SimulationConfig::law; the Coulomb limit and the switches below apply to every law.
+  contact::LawParameters law = contact::HertzMindlinLaw::Parameters{};
   contact::CoulombLimit coulomb_limit = contact::CoulombLimit::spring_only;  // LIGGGHTS 3.8
   bool limit_force = true;          // as dem::SimulationConfig
   bool tangential_damping = true;   // as dem::SimulationConfig
