@@ -692,15 +692,11 @@ __attribute__((target_clones("avx512f", "avx2", "default"), flatten))
 void contact_batch(ContactBatch& b, std::size_t count, const typename Law::Pair& law, double dt_s) noexcept {
 #pragma GCC ivdep
   for (std::size_t c = 0; c < count; ++c) {
-    // Not const: GCC does not split a const aggregate into registers (SRA refuses "a store to a
-    // read-only decl"), and an aggregate left in memory stops the vectoriser.
-    contact::ContactGeometry g = contact::sphere_sphere_geometry(
-        {b.dx[c], b.dy[c], b.dz[c]}, {b.vx[c], b.vy[c], b.vz[c]}, {b.wix[c], b.wiy[c], b.wiz[c]},
-        {b.wjx[c], b.wjy[c], b.wjz[c]}, b.ri[c], b.rj[c], kScheme, dt_s, b.r_star[c], b.m_star[c]);
     Vec3 xi{b.hx[c], b.hy[c], b.hz[c]};
-    contact::update_tangential_history(xi, g.tangential_velocity_m_s, dt_s, g.velocity_normal, g.normal, kScheme);
-    contact::ContactForces f =
-        contact::spring_dashpot_force<kLimit, true, kRolling>(Law::coefficients(law, g), contact::switches(law), g, xi);
+    contact::ContactForces f = contact::pair_contact<Law, kScheme, kLimit, true, kRolling>(
+        law, contact::switches(law), {b.dx[c], b.dy[c], b.dz[c]}, {b.vx[c], b.vy[c], b.vz[c]},
+        {b.wix[c], b.wiy[c], b.wiz[c]}, {b.wjx[c], b.wjy[c], b.wjz[c]}, b.ri[c], b.rj[c], dt_s, b.r_star[c], b.m_star[c],
+        xi);
     b.hx[c] = xi.x;
     b.hy[c] = xi.y;
     b.hz[c] = xi.z;

@@ -241,13 +241,10 @@ PORESIFT_BODY void law_body(Batch& batch, std::size_t count, const typename Law:
   const contact::SpringDashpotSwitches sw{law.friction, law.rolling_friction, law.coulomb_limit, law.limit_force};
 #pragma GCC ivdep
   for (std::size_t c = 0; c < count; ++c) {
-    contact::ContactGeometry g = contact::sphere_sphere_geometry({dx[c], dy[c], dz[c]}, {vx[c], vy[c], vz[c]},
-                                                                 {0.0, 0.0, 0.0}, {wx[c], wy[c], wz[c]}, ri[c], rj[c],
-                                                                 kScheme, dt_s, rs[c], ms[c]);
     Vec3 xi{hx[c], hy[c], hz[c]};
-    contact::update_tangential_history(xi, g.tangential_velocity_m_s, dt_s, g.velocity_normal, g.normal, kScheme);
-    contact::ContactForces f =
-        contact::spring_dashpot_force<kLimit, kLimitForce, kRolling>(Law::coefficients(law, g), sw, g, xi);
+    contact::ContactForces f = contact::pair_contact<Law, kScheme, kLimit, kLimitForce, kRolling>(
+        law, sw, {dx[c], dy[c], dz[c]}, {vx[c], vy[c], vz[c]}, {0.0, 0.0, 0.0}, {wx[c], wy[c], wz[c]}, ri[c], rj[c], dt_s,
+        rs[c], ms[c], xi);
     hx[c] = xi.x;
     hy[c] = xi.y;
     hz[c] = xi.z;
@@ -441,13 +438,10 @@ PORESIFT_BODY void set_forces_body(ContactSet& cs, const typename Law::Pair& law
       const double r_sum = ri[p] + rf[p];
       const bool touching = bx * bx + by * by + bz * bz < r_sum * r_sum;
       const bool on = p < live && touching;
-      contact::ContactGeometry g = contact::sphere_sphere_geometry({bx, by, bz}, {0.0 - vx[p], 0.0 - vy[p], 0.0 - vz[p]},
-                                                                   {0.0, 0.0, 0.0}, {wx[p], wy[p], wz[p]}, ri[p], rf[p],
-                                                                   kScheme, dt_s, rs[p], ms[p]);
       Vec3 xi{hx[p], hy[p], hz[p]};
-      contact::update_tangential_history(xi, g.tangential_velocity_m_s, dt_s, g.velocity_normal, g.normal, kScheme);
-      contact::ContactForces f = contact::spring_dashpot_force<kLimit, kLimitForce, kRolling>(
-          Law::coefficients(law, g), sw, g, xi);
+      contact::ContactForces f = contact::pair_contact<Law, kScheme, kLimit, kLimitForce, kRolling>(
+          law, sw, {bx, by, bz}, {0.0 - vx[p], 0.0 - vy[p], 0.0 - vz[p]}, {0.0, 0.0, 0.0}, {wx[p], wy[p], wz[p]}, ri[p],
+          rf[p], dt_s, rs[p], ms[p], xi);
       hx[p] = on ? xi.x : hx[p];
       hy[p] = on ? xi.y : hy[p];
       hz[p] = on ? xi.z : hz[p];

@@ -111,6 +111,24 @@ inline ContactForces contact_force(const typename L::Pair& p, const ContactGeome
   return force_in_contact<L>(p, g, xi_m);
 }
 
+// The pipeline of one touching sphere pair, the one every engine runs: the geometry
+// (sphere_sphere_geometry: branch = x_j - x_i, v_lin = v_i - v_j), the tangential history
+// (update_tangential_history, xi in and out) and the force (spring_dashpot_force on the law's
+// coefficients). The scheme, the Coulomb limit, limit_force and rolling are template parameters and
+// everything is passed by value and always inlined, so that an engine's loop over a batch of
+// contacts (dem's contact_batch, the fines engine's kernels) is straight-line code it vectorises.
+template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, RollingResistance kRolling>
+[[gnu::always_inline]] inline ContactForces pair_contact(const typename Law::Pair& law, const SpringDashpotSwitches& sw,
+                                                         Vec3 branch, Vec3 v_lin, Vec3 w_i, Vec3 w_j, double r_i_m,
+                                                         double r_j_m, double dt_s, double r_star_m, double m_star_kg,
+                                                         Vec3& xi_m) noexcept {
+  // Not const: GCC does not split a const aggregate into registers (SRA refuses "a store to a
+  // read-only decl"), and an aggregate left in memory stops the vectoriser.
+  ContactGeometry g = sphere_sphere_geometry(branch, v_lin, w_i, w_j, r_i_m, r_j_m, kScheme, dt_s, r_star_m, m_star_kg);
+  update_tangential_history(xi_m, g.tangential_velocity_m_s, dt_s, g.velocity_normal, g.normal, kScheme);
+  return spring_dashpot_force<kLimit, kLimitForce, kRolling>(Law::coefficients(law, g), sw, g, xi_m);
+}
+
 // The registry's machinery (contact/laws.hpp lists the laws).
 template <ContactLaw... Laws>
 struct LawList {
