@@ -215,7 +215,6 @@ TEST(PercolationVsDem, FloorSameTrajectories) {
 // linear spring-dashpot and Hooke with viscous damping (k_n = 2000 N/m: the fines' contact time
 // pi sqrt(m/k_n) is about 11 steps of 5 us), limit_force on and off.
 TEST(PercolationVsDem, EveryRegisteredLawSameTrajectories) {
-  if (!have_bed()) GTEST_SKIP() << "no " << kBedData;
   const contact::LawParameters laws[] = {
       contact::LinearLaw::Parameters{.normal_stiffness_n_m = 2e3},
       contact::HookeViscousLaw::Parameters{.normal_stiffness_n_m = 2e3, .normal_damping_n_s_m = 0.02}};
