@@ -29,19 +29,37 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   }
 }
 
+std::string csv_row(const std::vector<double>& cells) {
+  std::string text;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (i) text += ',';
+    if (std::isfinite(cells[i])) text += fmt::format("{:.17g}", cells[i]);
+  }
+  text += '\n';
+  return text;
+}
+
+std::string csv_header(const std::vector<std::string>& columns) {
+  std::string text;
+  for (std::size_t i = 0; i < columns.size(); ++i) text += (i ? "," : "") + columns[i];
+  return text + '\n';
+}
+
 void write_csv(const std::filesystem::path& path, const study::Table& table, const std::vector<std::string>& comments) {
   std::string text;
   for (const auto& c : comments) text += fmt::format("# {}\n", c);
-  for (std::size_t i = 0; i < table.columns.size(); ++i) text += (i ? "," : "") + table.columns[i];
-  text += '\n';
-  for (const auto& row : table.rows) {
-    for (std::size_t i = 0; i < row.size(); ++i) {
-      if (i) text += ',';
-      if (std::isfinite(row[i])) text += fmt::format("{:.17g}", row[i]);
-    }
-    text += '\n';
-  }
+  text += csv_header(table.columns);
+  for (const auto& row : table.rows) text += csv_row(row);
   write_file_atomically(path, text);
+}
+
+CsvAppender::CsvAppender(const std::filesystem::path& path, const std::vector<std::string>& columns,
+                         const std::vector<std::string>& comments, bool append)
+    : out_(path, append ? std::ios::app : std::ios::trunc) {
+  if (!out_) throw std::runtime_error(fmt::format("cannot write '{}'", path.string()));
+  if (append) return;
+  for (const auto& c : comments) out_ << fmt::format("# {}\n", c);
+  out_ << csv_header(columns);
 }
 
 }  // namespace poresift::io

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "json_support.hpp"
 #include "poresift/io/csv.hpp"
 #include "poresift/io/input_error.hpp"
 #include "poresift/io/vtk.hpp"
@@ -19,7 +20,7 @@ namespace {
 using percolation::PercolationResult;
 using percolation::PercolationSnapshot;
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+using detail::number_or_null;
 nlohmann::json optional_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 
 double normal_pdf(double x, double mu, double s) {
@@ -300,14 +301,7 @@ void write_percolation_checkpoint(const std::filesystem::path& dir, const percol
 
 percolation::PercolationCheckpoint read_percolation_checkpoint(const std::filesystem::path& path,
                                                                const percolation::PercolationRun& run) {
-  std::ifstream f(path);
-  if (!f) throw InputError(path, 0, "cannot open the checkpoint");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(f);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, 0, fmt::format("not JSON ({})", e.what()));
-  }
+  const nlohmann::json j = detail::read_checkpoint_json(path);
   if (!j.is_object() || !j.contains("poresift_percolate_checkpoint") || !j.contains("run") || !j.contains("step"))
     throw InputError(path, 0, "not a poresift percolate checkpoint");
   const nlohmann::json identity = run_identity(run);

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "poresift/geometry/thresholds.hpp"
+#include "json_support.hpp"
 #include "poresift/io/csv.hpp"
 #include "poresift/io/throats_csv.hpp"
 #include "poresift/io/vtk.hpp"
@@ -13,7 +14,7 @@
 namespace poresift::io {
 namespace {
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+using detail::number_or_null;
 
 }  // namespace
 

@@ -2,6 +2,7 @@
 // CSV output for tables. Files are written whole or not at all: into a temporary file beside the
 // target, renamed over it once complete, so that an interrupted run never leaves half a file.
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -17,5 +18,25 @@ void write_csv(const std::filesystem::path& path, const study::Table& table,
 
 // Writes `contents` to `path` atomically (temporary file, then rename).
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents);
+
+// One line of cells as write_csv writes them (17 significant digits, non-finite cells empty),
+// with its newline; and a header line of column names.
+std::string csv_row(const std::vector<double>& cells);
+std::string csv_header(const std::vector<std::string>& columns);
+
+// A CSV file written a row at a time, for a long run's series that can be watched while it grows
+// (so not atomic): a new file gets the comments and the header; `append` onto an existing file
+// continues it (a resumed run's rows after those of the run it resumes). Throws
+// std::runtime_error naming the file when it cannot be opened.
+class CsvAppender {
+ public:
+  CsvAppender(const std::filesystem::path& path, const std::vector<std::string>& columns,
+              const std::vector<std::string>& comments, bool append);
+  void write(const std::vector<double>& cells) { out_ << csv_row(cells); }
+  void close() { out_.close(); }
+
+ private:
+  std::ofstream out_;
+};
 
 }  // namespace poresift::io
