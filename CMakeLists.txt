@@ -47,6 +47,7 @@ add_library(poresift_core
   src/packing/stage_runner.cpp
   src/packing/settling.cpp
   src/packing/compression.cpp
+  src/packing/scene_run.cpp
   src/throats/tessellation.cpp src/throats/analysis.cpp src/throats/passing.cpp
   src/study/threshold_curves.cpp
   src/study/paper_closed_forms.cpp
@@ -98,6 +99,7 @@ add_library(poresift_io
   src/io/throats_csv.cpp
   src/io/scene_toml.cpp
   src/io/dem_state.cpp
+  src/io/scene_output.cpp
   src/io/report.cpp
   src/io/study_cache.cpp
   src/io/paper_plan.cpp

@@ -71,7 +71,7 @@ std::string settled_scene() {
 }
 
 void run_scene(benchmark::State& state, const std::string& toml, std::size_t steps) {
-  poresift::io::SceneConfig scene = poresift::io::parse_scene_toml(toml, "bench_dem_settle.toml");
+  poresift::packing::SceneConfig scene = poresift::io::parse_scene_toml(toml, "bench_dem_settle.toml");
   scene.config.threads = static_cast<int>(state.range(0));
   const double n = static_cast<double>(scene.particles.size());
   double ke = 0.0;

@@ -19,6 +19,10 @@
 #include "toml_reader.hpp"
 
 namespace poresift::io {
+
+using packing::SceneConfig;
+using packing::SeriesQuantity;
+
 namespace {
 
 // The shared readers (toml_reader.hpp) and what scenes add: a table given as a node, required

@@ -7,10 +7,15 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <span>
+#include <vector>
 
 #include "lattice_bed.hpp"
 #include "poresift/io/input_error.hpp"
 #include "poresift/io/percolation_output.hpp"
+#include "poresift/io/scene_output.hpp"
+#include "poresift/io/scene_toml.hpp"
+#include "poresift/packing/scene_run.hpp"
 #include "poresift/percolation/run.hpp"
 #include "scratch_dir.hpp"
 
@@ -134,6 +139,132 @@ TEST_F(LibraryRuns, PercolationConfigIsValidatedWithAMessage) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("periodic in x and y"), std::string::npos) << e.what();
   }
+}
+
+// The golden set's scene (tests/regression/inputs/scene.toml: lattices, random insertion, one
+// sphere, a frozen group, a floor and a servo lid, rolling friction, tracks), 400 steps.
+packing::SceneConfig small_scene() {
+  packing::SceneConfig c = io::read_scene_toml(PORESIFT_SOURCE_DIR "/tests/regression/inputs/scene.toml");
+  c.steps = 400;
+  c.output.timeseries_every = 50;
+  c.output.vtk_every = 100;
+  c.config.threads = 1;
+  return c;
+}
+
+// What a caller sees of a scene run: the rows and the snapshot steps.
+struct RecordingObserver final : packing::SceneObserver {
+  std::vector<packing::SceneSample> rows;
+  std::vector<packing::TrackSample> tracks;
+  std::vector<std::size_t> snapshots;
+  void sampled(const packing::SceneSample* row, std::span<const packing::TrackSample> t) override {
+    if (row != nullptr) rows.push_back(*row);
+    tracks.insert(tracks.end(), t.begin(), t.end());
+  }
+  void snapshot(std::size_t step, const dem::Simulation&) override { snapshots.push_back(step); }
+};
+
+void expect_same_vectors(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const char* what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].x, b[i].x) << what << ' ' << i;
+    EXPECT_EQ(a[i].y, b[i].y) << what << ' ' << i;
+    EXPECT_EQ(a[i].z, b[i].z) << what << ' ' << i;
+  }
+}
+
+TEST_F(LibraryRuns, SceneStoppedCheckpointedAndResumedIsTheUninterruptedRun) {
+  packing::SceneRun whole(small_scene());
+  RecordingObserver whole_seen;
+  ASSERT_EQ(whole.run({}, {}, &whole_seen), run::Outcome::finished);
+  const packing::SceneResult want = whole.result();
+  EXPECT_EQ(want.step, 400u);
+  ASSERT_EQ(want.series.size(), 9u);   // steps 0, 50, ..., 400
+  EXPECT_EQ(want.tracks.size(), 27u);  // 3 tracked particles
+  EXPECT_EQ(whole_seen.snapshots, (std::vector<std::size_t>{0, 100, 200, 300, 400}));
+  EXPECT_EQ(want.series_columns.size(), want.series[0].values.size());
+
+  // Stopped from the progress callback past 40 %, after the first snapshot.
+  std::atomic<int> stop_flag = 0;
+  packing::SceneRun first(small_scene());
+  RecordingObserver first_seen;
+  const run::Outcome outcome = first.run(
+      [&](const run::Progress& p) {
+        EXPECT_GE(p.fraction, 0.0);
+        EXPECT_LE(p.fraction, 1.0);
+        if (p.fraction > 0.4) stop_flag = 15;
+      },
+      run::StopToken(&stop_flag), &first_seen);
+  ASSERT_EQ(outcome, run::Outcome::stopped);
+  EXPECT_FALSE(first.finished());
+  const packing::SceneResult part = first.result();
+  EXPECT_GT(part.step, 100u);
+  EXPECT_LT(part.step, 400u);
+  io::write_scene_checkpoint(dir_, first);
+
+  // A fresh object of the same scene continues from the files.
+  packing::SceneRun second(small_scene());
+  second.restore(io::read_scene_checkpoint(dir_ / "checkpoint.json", second));
+  RecordingObserver second_seen;
+  ASSERT_EQ(second.run({}, {}, &second_seen), run::Outcome::finished);
+  const packing::SceneResult got = second.result();
+  EXPECT_EQ(got.resumed_from_step, part.step);
+  EXPECT_EQ(got.step, want.step);
+  EXPECT_EQ(got.steps, want.step - part.step);
+
+  const dem::Particles &a = second.simulation().particles(), &b = whole.simulation().particles();
+  expect_same_vectors(a.position_m, b.position_m, "position");
+  expect_same_vectors(a.velocity_m_s, b.velocity_m_s, "velocity");
+  expect_same_vectors(a.angular_velocity_rad_s, b.angular_velocity_rad_s, "angular velocity");
+  expect_same_vectors(a.force_n, b.force_n, "force");
+  for (std::size_t w = 0; w < whole.simulation().walls().size(); ++w)
+    EXPECT_EQ(second.simulation().walls()[w].position_m, whole.simulation().walls()[w].position_m) << w;
+  EXPECT_EQ(got.kinetic_energy.total(), want.kinetic_energy.total());
+  EXPECT_EQ(got.contacts.mean_overlap_over_d, want.contacts.mean_overlap_over_d);
+
+  // The series of the two parts, one after the other, is the uninterrupted run's, bit for bit.
+  std::vector<packing::SceneSample> joined = part.series;
+  joined.insert(joined.end(), got.series.begin(), got.series.end());
+  ASSERT_EQ(joined.size(), want.series.size());
+  for (std::size_t k = 0; k < joined.size(); ++k) {
+    EXPECT_EQ(joined[k].step, want.series[k].step) << k;
+    EXPECT_EQ(joined[k].values, want.series[k].values) << k;
+  }
+  std::vector<packing::TrackSample> tracks = part.tracks;
+  tracks.insert(tracks.end(), got.tracks.begin(), got.tracks.end());
+  ASSERT_EQ(tracks.size(), want.tracks.size());
+  for (std::size_t k = 0; k < tracks.size(); ++k) {
+    EXPECT_EQ(tracks[k].particle, want.tracks[k].particle) << k;
+    EXPECT_EQ(tracks[k].position_m.z, want.tracks[k].position_m.z) << k;
+    EXPECT_EQ(tracks[k].force_n.z, want.tracks[k].force_n.z) << k;
+  }
+  // What the observers saw is what the results hold; the snapshots likewise split.
+  EXPECT_EQ(first_seen.rows.size() + second_seen.rows.size(), whole_seen.rows.size());
+  std::vector<std::size_t> snapshots = first_seen.snapshots;
+  snapshots.insert(snapshots.end(), second_seen.snapshots.begin(), second_seen.snapshots.end());
+  EXPECT_EQ(snapshots, whole_seen.snapshots);
+}
+
+TEST_F(LibraryRuns, SceneCheckpointOfAnotherSceneIsRefusedNamingTheFile) {
+  std::atomic<int> stop_flag = 1;  // stops before the first step
+  packing::SceneRun first(small_scene());
+  ASSERT_EQ(first.run({}, run::StopToken(&stop_flag)), run::Outcome::stopped);
+  EXPECT_EQ(first.step(), 0u);
+  io::write_scene_checkpoint(dir_, first);
+
+  packing::SceneRun other(io::read_scene_toml(PORESIFT_SOURCE_DIR "/studies/dem/settle-small.toml"));
+  try {
+    (void)io::read_scene_checkpoint(dir_ / "checkpoint.json", other);
+    FAIL() << "a checkpoint of 127 particles was taken by a scene of " << other.config().particles.size();
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(e.file, dir_ / "checkpoint.json") << e.what();  // its walls (2) are not the scene's (1)
+    EXPECT_NE(std::string(e.what()).find("not this scene's checkpoint"), std::string::npos) << e.what();
+  }
+  // A step past the run's end is refused by restore.
+  packing::SceneCheckpoint c = first.checkpoint();
+  c.step = c.state.step = 401;
+  packing::SceneRun again(small_scene());
+  EXPECT_THROW(again.restore(c), std::invalid_argument);
 }
 
 }  // namespace

@@ -69,7 +69,7 @@ std::string edit(const std::string& from, const std::string& to) {
 }  // namespace
 
 TEST(SceneToml, ExampleParses) {
-  const io::SceneConfig s = io::read_scene_toml(PORESIFT_SOURCE_DIR "/studies/dem/settle-small.toml");
+  const packing::SceneConfig s = io::read_scene_toml(PORESIFT_SOURCE_DIR "/studies/dem/settle-small.toml");
   EXPECT_EQ(s.particles.size(), 320u);
   EXPECT_EQ(s.materials.size(), 1u);
   EXPECT_EQ(s.material_names[0], "paper");
@@ -97,7 +97,7 @@ TEST(SceneToml, ExampleParses) {
 }
 
 TEST(SceneToml, BaseParsesGroupsAndExplicitSpheres) {
-  const io::SceneConfig s = io::parse_scene_toml(kBase, "scene.toml");
+  const packing::SceneConfig s = io::parse_scene_toml(kBase, "scene.toml");
   ASSERT_EQ(s.particles.size(), 2u);
   EXPECT_EQ(s.particles.groups.size(), 3u);  // all, bed, fines
   EXPECT_TRUE(s.particles.frozen(0));
@@ -110,8 +110,8 @@ TEST(SceneToml, BaseParsesGroupsAndExplicitSpheres) {
 TEST(SceneToml, RandomInsertionIsNonOverlappingAndSeeded) {
   std::string t = kBase + "[[particles.random]]\ncount = 200\nradius = 0.002\nlo = [0, 0, 0.03]\nhi = [0.05, 0.05, 0.1]\n"
                           "material = \"paper\"\n";
-  const io::SceneConfig a = io::parse_scene_toml(t, "scene.toml");
-  const io::SceneConfig b = io::parse_scene_toml(t, "scene.toml");
+  const packing::SceneConfig a = io::parse_scene_toml(t, "scene.toml");
+  const packing::SceneConfig b = io::parse_scene_toml(t, "scene.toml");
   ASSERT_EQ(a.particles.size(), 202u);
   EXPECT_EQ(a.particles.position_m, b.particles.position_m);
   for (std::size_t i = 0; i < a.particles.size(); ++i)
@@ -170,7 +170,7 @@ TEST(SceneToml, MissingPiecesAreNamed) {
   EXPECT_NE(refusal(edit("[box]\nlo = [0, 0, 0]\n", "[box]\n")).message.find("box.lo"), std::string::npos);
   EXPECT_NE(refusal(edit("friction = 0.5\n", "")).message.find("materials.paper.friction"), std::string::npos);
   // The engine's own checks (here the time-step guard) name the scene file.
-  const io::SceneConfig s = io::parse_scene_toml(edit("dt = 5e-6", "dt = 1e-3"), "scene.toml");
+  const packing::SceneConfig s = io::parse_scene_toml(edit("dt = 5e-6", "dt = 1e-3"), "scene.toml");
   try {
     (void)io::build_simulation(s);
     ADD_FAILURE() << "dt = 1e-3 accepted";

@@ -1,7 +1,7 @@
 #pragma once
-// A DEM scene as a TOML file, parsed at the boundary into typed structs (SceneConfig) that
-// build a dem::Simulation. Every key below is optional unless marked (required); any other key
-// is refused, since it is most likely a typo. Errors are io::InputError with the file and the
+// A DEM scene as a TOML file, parsed at the boundary into the typed config of a scene run
+// (packing::SceneConfig, packing/scene_run.hpp). Every key below is optional unless marked
+// (required); any other key is refused, since it is most likely a typo. Errors are io::InputError with the file and the
 // line of the offending key (toml++ records source positions), name the key in dotted form
 // ("walls[1].motion") and say what is allowed. SI units throughout.
 //
@@ -93,42 +93,18 @@
 #include "poresift/dem/simulation.hpp"
 #include "poresift/dem/walls.hpp"
 #include "poresift/io/input_error.hpp"
+#include "poresift/packing/scene_run.hpp"
 
 namespace poresift::io {
 
-// What timeseries.csv holds: groups of columns (see the format above).
-enum class SeriesQuantity { time, kinetic_energy, contacts, overlap, walls, stress };
-
-struct SceneOutput {
-  std::size_t timeseries_every = 1000;
-  std::vector<SeriesQuantity> timeseries{SeriesQuantity::time,  SeriesQuantity::kinetic_energy,
-                                         SeriesQuantity::contacts, SeriesQuantity::overlap,
-                                         SeriesQuantity::walls, SeriesQuantity::stress};
-  std::size_t vtk_every = 0;
-  std::vector<std::size_t> track;  // particles whose state goes to tracks.csv
-};
-
-struct SceneConfig {
-  std::filesystem::path source;  // the scene file (or the name given to parse_scene_toml)
-  std::vector<std::string> material_names;  // parallel to materials
-  std::vector<contact::Material> materials;
-  dem::Particles particles;  // with its GroupTable
-  std::vector<dem::Wall> walls;
-  bed::Box box;
-  dem::SimulationConfig config;
-  std::size_t steps = 0;  // the run length (from steps or time)
-  std::uint64_t seed = 1;
-  SceneOutput output;
-};
-
 // Reads and validates a scene; throws InputError (file, line, what is wrong and allowed).
-SceneConfig read_scene_toml(const std::filesystem::path& path);
+packing::SceneConfig read_scene_toml(const std::filesystem::path& path);
 // The same from text in memory; `source` names it in messages and anchors relative bed paths.
-SceneConfig parse_scene_toml(std::string_view text, const std::filesystem::path& source);
+packing::SceneConfig parse_scene_toml(std::string_view text, const std::filesystem::path& source);
 
 // The simulation of a scene. Problems only the engine can see (the time-step guard, a box too
 // small for the cutoff) are rethrown as InputError naming the scene file.
-dem::Simulation build_simulation(const SceneConfig& scene);
+dem::Simulation build_simulation(const packing::SceneConfig& scene);
 
 // The scene's particles as a bed (id = index + 1, type = group index + 1, velocities included),
 // for final.csv, checkpoints and VTK snapshots.
