@@ -331,8 +331,10 @@ class Dem(unittest.TestCase):
             # Resumed = never interrupted, bit for bit (the checkpoint holds forces and springs).
             whole = os.path.join(d, "whole")
             run_json("dem", scene, "--out", whole, "--steps", str(step + 40))
-            with open(os.path.join(out, "final.csv")) as a, open(os.path.join(whole, "final.csv")) as b:
-                self.assertEqual(a.read(), b.read())
+            # The series files of the two parts, appended, are those of the whole run.
+            for name in ("final.csv", "timeseries.csv", "tracks.csv"):
+                with open(os.path.join(out, name)) as a, open(os.path.join(whole, name)) as b:
+                    self.assertEqual(a.read(), b.read(), name)
 
     def test_bad_scene(self):
         with tempfile.TemporaryDirectory() as d:
