@@ -49,6 +49,7 @@ add_library(poresift_core
   src/packing/compression.cpp
   src/packing/bed_recipe.cpp
   src/study/bed_recipe_run.cpp
+  src/packing/scene_run.cpp
   src/throats/tessellation.cpp src/throats/analysis.cpp src/throats/passing.cpp
   src/study/threshold_curves.cpp
   src/study/paper_closed_forms.cpp
@@ -100,6 +101,7 @@ add_library(poresift_io
   src/io/throats_csv.cpp
   src/io/scene_toml.cpp
   src/io/dem_state.cpp
+  src/io/scene_output.cpp
   src/io/report.cpp
   src/io/study_cache.cpp
   src/io/paper_plan.cpp

@@ -11,14 +11,15 @@
 #include "poresift/io/csv.hpp"
 #include "poresift/io/dem_state.hpp"
 #include "poresift/io/input_error.hpp"
-#include "json_file.hpp"
+#include "json_support.hpp"
 #include "poresift/io/vtk.hpp"
 #include "poresift/study/table.hpp"
 
 namespace poresift::io {
 namespace {
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+using detail::number_or_null;
+
 
 const char* protocol_name(packing::BedProtocol p) {
   return p == packing::BedProtocol::settling ? "settling" : "compression";

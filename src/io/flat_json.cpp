@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "poresift/io/input_error.hpp"
-#include "json_file.hpp"
+#include "json_support.hpp"
 
 namespace poresift::io {
 namespace {

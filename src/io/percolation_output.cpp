@@ -8,9 +8,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "json_support.hpp"
 #include "poresift/io/csv.hpp"
 #include "poresift/io/input_error.hpp"
-#include "json_file.hpp"
 #include "poresift/io/vtk.hpp"
 #include "poresift/study/table.hpp"
 
@@ -20,7 +20,7 @@ namespace {
 using percolation::PercolationResult;
 using percolation::PercolationSnapshot;
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+using detail::number_or_null;
 nlohmann::json optional_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 
 double normal_pdf(double x, double mu, double s) {
