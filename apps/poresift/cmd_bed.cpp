@@ -69,8 +69,7 @@ int run(BedOptions& o) {
       throw UsageError(fmt::format("--particles {} differs from the checkpoint's {}", o.particles, checkpoint->n_particles));
     if (o.seed_opt->count() > 0 && o.seed != checkpoint->seed)
       throw UsageError(fmt::format("--seed {} differs from the checkpoint's {}", o.seed, checkpoint->seed));
-    if (checkpoint->n_particles != config.particles()) packing::set_particles(config, checkpoint->n_particles);
-    packing::set_seed(config, checkpoint->seed);
+    packing::continue_from(config, *checkpoint);
   } else {
     if (o.particles_opt->count() > 0) {
       if (o.particles < 2) throw UsageError("--particles must be >= 2");
@@ -80,12 +79,10 @@ int run(BedOptions& o) {
   }
   config.settling.threads = config.compression.threads = o.threads;
   std::optional<bed::Bed> packing;
-  if (config.protocol == packing::BedProtocol::compression && !config.packing.empty()) {
-    try {
-      packing = io::read_bed(config.packing);
-    } catch (const io::InputError& e) {
-      throw UsageError(std::string("compression.packing: ") + e.what());
-    }
+  try {
+    packing = io::read_recipe_packing(config);
+  } catch (const io::InputError& e) {
+    throw UsageError(std::string("compression.packing: ") + e.what());
   }
   std::optional<study::BedRecipeRun> run_storage;
   try {

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "poresift/io/bed_file.hpp"
 #include "toml_reader.hpp"
 
 namespace poresift::io {
@@ -263,6 +264,11 @@ packing::BedRecipe parse_bed_config(std::string_view text, const std::filesystem
 packing::BedRecipe read_bed_config(const std::filesystem::path& path) {
   const detail::FileText file(path);
   return parse_bed_config(file.text(), path);
+}
+
+std::optional<bed::Bed> read_recipe_packing(const packing::BedRecipe& recipe) {
+  if (recipe.protocol != packing::BedProtocol::compression || recipe.packing.empty()) return std::nullopt;
+  return read_bed(recipe.packing);
 }
 
 }  // namespace poresift::io

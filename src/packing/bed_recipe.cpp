@@ -7,6 +7,11 @@ void set_particles(BedRecipe& c, std::size_t n) {
   else c.compression = with_particles(c.compression, n);
 }
 
+void continue_from(BedRecipe& c, const ProtocolCheckpoint& checkpoint) {
+  if (checkpoint.n_particles != c.particles()) set_particles(c, checkpoint.n_particles);
+  set_seed(c, checkpoint.seed);
+}
+
 void set_seed(BedRecipe& c, std::uint64_t seed) {
   c.settling.seed = seed;
   c.compression.seed = seed;

@@ -172,12 +172,10 @@ run::Outcome run_bed_case(const std::filesystem::path& entry, std::optional<std:
   std::optional<packing::ProtocolCheckpoint> checkpoint;
   if (std::filesystem::is_regular_file(entry / "checkpoint.json")) {
     checkpoint = io::read_bed_checkpoint(entry / "checkpoint.json", recipe);
-    if (checkpoint->n_particles != recipe.particles()) packing::set_particles(recipe, checkpoint->n_particles);
-    packing::set_seed(recipe, checkpoint->seed);
+    packing::continue_from(recipe, *checkpoint);
   }
   recipe.settling.threads = recipe.compression.threads = threads;
-  std::optional<bed::Bed> packing;
-  if (recipe.protocol == packing::BedProtocol::compression && !recipe.packing.empty()) packing = io::read_bed(recipe.packing);
+  std::optional<bed::Bed> packing = io::read_recipe_packing(recipe);
   study::BedRecipeRun bed_run(std::move(recipe), std::move(packing));
   if (checkpoint) bed_run.restore(std::move(*checkpoint));
   if (bed_run.run({}, stop) == run::Outcome::stopped) {

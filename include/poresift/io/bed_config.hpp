@@ -82,8 +82,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string_view>
 
+#include "poresift/bed/bed.hpp"
 #include "poresift/packing/bed_recipe.hpp"
 #include "poresift/io/input_error.hpp"
 
@@ -93,5 +95,9 @@ namespace poresift::io {
 packing::BedRecipe read_bed_config(const std::filesystem::path& path);
 // The same from text in memory; `source` names it in messages.
 packing::BedRecipe parse_bed_config(std::string_view text, const std::filesystem::path& source);
+
+// The LS packing a compression recipe names (compression.packing, io::read_bed); nothing for a
+// recipe that grows its own or settles. InputError naming the file when it cannot be read.
+std::optional<bed::Bed> read_recipe_packing(const packing::BedRecipe& recipe);
 
 }  // namespace poresift::io

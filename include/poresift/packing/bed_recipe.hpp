@@ -37,5 +37,8 @@ struct BedRecipe {
 // The recipe for n particles (same box aspect ratio and distribution), and with another seed.
 void set_particles(BedRecipe& recipe, std::size_t n);
 void set_seed(BedRecipe& recipe, std::uint64_t seed);
+// The recipe a checkpoint was taken of: its particle count and seed (a resumed run goes on with
+// what it started with, whatever the recipe file says now).
+void continue_from(BedRecipe& recipe, const ProtocolCheckpoint& checkpoint);
 
 }  // namespace poresift::packing
