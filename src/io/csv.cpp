@@ -10,6 +10,22 @@
 
 namespace poresift::io {
 
+void write_labelled_csv(const std::filesystem::path& path, const LabelledTable& table) {
+  std::string out = "# " + table.comment + "\n";
+  for (std::size_t c = 0; c < table.columns.size(); ++c) out += (c > 0 ? "," : "") + table.columns[c];
+  out += "\n";
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    const bool labelled = !table.labels.empty();
+    if (labelled) out += table.labels[r];
+    for (std::size_t c = 0; c < table.rows[r].size(); ++c) {
+      if (labelled || c > 0) out += ",";
+      out += fmt::format(fmt::runtime("{:" + table.formats.at(c) + "}"), table.rows[r][c]);
+    }
+    out += "\n";
+  }
+  write_file_atomically(path, out);
+}
+
 study::Table read_csv(const std::filesystem::path& path) {
   const detail::FileText file(path);
   detail::LineCursor cursor(file.text());

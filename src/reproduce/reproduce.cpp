@@ -508,43 +508,50 @@ nlohmann::json section_data(const study::SectionSpec& sec, const Runs& runs, con
     };
     switch (fig.kind) {
       case study::FigureKind::passing: {
-        std::string csv = "# P_p(R) of the beds (columns by case)\nR";
+        io::LabelledTable t{"P_p(R) of the beds (columns by case)", {"R"}, {}, {}, {".6g"}};
         const Curve& first = q.passing(*runs.find(fig.cases.front()));
-        for (const auto& name : fig.cases) csv += "," + name;
-        csv += "\n";
+        for (const auto& name : fig.cases) {
+          t.columns.push_back(name);
+          t.formats.push_back(".9g");
+        }
         for (std::size_t k = 0; k < first.x.size(); ++k) {
-          csv += fmt::format("{:.6g}", first.x[k]);
-          for (const auto& name : fig.cases) csv += fmt::format(",{:.9g}", q.passing(*runs.find(name)).at(first.x[k]));
-          csv += "\n";
+          std::vector<double> row{first.x[k]};
+          for (const auto& name : fig.cases) row.push_back(q.passing(*runs.find(name)).at(first.x[k]));
+          t.rows.push_back(std::move(row));
         }
         const std::string path = rel(stem + ".csv");
-        io::write_file_atomically(path, csv);
+        io::write_labelled_csv(path, t);
         m["csv"] = path;
         break;
       }
       case study::FigureKind::overlaps: {
-        std::string csv = "# PDFs of the pair overlaps delta/D of the beds\ncase,overlap_over_D,pdf,count\n";
+        io::LabelledTable t{"PDFs of the pair overlaps delta/D of the beds", {"case", "overlap_over_D", "pdf", "count"}, {}, {},
+                            {".9g", ".9g", ".0f"}};
         for (const auto& name : fig.cases) {
           const CaseRun& c = *runs.find(name);
           const Curve pdf = read_columns(c.entry / "overlap_pdf.csv", "overlap_over_D", "pdf");
           const Curve count = read_columns(c.entry / "overlap_pdf.csv", "overlap_over_D", "count");
-          for (std::size_t k = 0; k < pdf.x.size(); ++k)
-            csv += fmt::format("{},{:.9g},{:.9g},{:.0f}\n", name, pdf.x[k], pdf.y[k], count.y[k]);
+          for (std::size_t k = 0; k < pdf.x.size(); ++k) {
+            t.labels.push_back(name);
+            t.rows.push_back({pdf.x[k], pdf.y[k], count.y[k]});
+          }
         }
         const std::string path = rel(stem + ".csv");
-        io::write_file_atomically(path, csv);
+        io::write_labelled_csv(path, t);
         m["csv"] = path;
         break;
       }
       case study::FigureKind::configurations: {
-        std::string csv = "# relative frequencies of the throat configurations (by the sizes of the three spheres)\ncase,LLL,SLL,SSL,SSS\n";
+        io::LabelledTable t{"relative frequencies of the throat configurations (by the sizes of the three spheres)",
+                            {"case", "LLL", "SLL", "SSL", "SSS"}, {}, {}, {".6g", ".6g", ".6g", ".6g"}};
         for (const auto& name : fig.cases) {
-          csv += name;
-          for (const char* k : {"LLL", "SLL", "SSL", "SSS"}) csv += fmt::format(",{:.6g}", *q(name + ":freq_" + k));
-          csv += "\n";
+          t.labels.push_back(name);
+          std::vector<double> row;
+          for (const char* k : {"LLL", "SLL", "SSL", "SSS"}) row.push_back(*q(name + ":freq_" + k));
+          t.rows.push_back(std::move(row));
         }
         const std::string path = rel(stem + ".csv");
-        io::write_file_atomically(path, csv);
+        io::write_labelled_csv(path, t);
         m["csv"] = path;
         break;
       }

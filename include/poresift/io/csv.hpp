@@ -21,6 +21,18 @@ void write_csv(const std::filesystem::path& path, const study::Table& table,
 // another width or a cell that is not a number.
 study::Table read_csv(const std::filesystem::path& path);
 
+// A table whose rows may start with a text label (a case's name) and whose numeric columns each
+// have their own fmt spec (".6g", ".9g", ".0f": as many digits as the quantity is worth), as the
+// report's figure tables are. Written atomically, like write_csv.
+struct LabelledTable {
+  std::string comment;                    // one "# " line
+  std::vector<std::string> columns;       // every column's name, the label column's first when there are labels
+  std::vector<std::string> labels;        // one per row, or empty: no label column
+  std::vector<std::vector<double>> rows;  // the numeric cells
+  std::vector<std::string> formats;       // one fmt spec per numeric column, without braces
+};
+void write_labelled_csv(const std::filesystem::path& path, const LabelledTable& table);
+
 // Writes `contents` to `path` atomically (temporary file, then rename).
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents);
 
