@@ -119,9 +119,11 @@ percolation::PercolationConfig make_config(const PercolateOptions& o, const bed:
   if (!o.snapshots.empty()) {
     const auto count = static_cast<std::size_t>(std::count(o.snapshots.begin(), o.snapshots.end(), ',')) + 1;
     c.snapshot_times_s = parse_number_list(o.snapshots, count, "--snapshots");
-    for (double x : c.snapshot_times_s)
-      if (!(x > 0.0) || x > o.time * (1 + 1e-12))
-        throw UsageError(fmt::format("--snapshots: {} is not in (0, --time = {}]", x, o.time));
+    try {
+      (void)percolation::snapshot_times(c);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(fmt::format("--snapshots: {}", e.what()));
+    }
   }
   if (!o.fines_from.empty()) {
     const bed::Bed fb = read_bed_file(o.fines_from, o, "--fines-from");
@@ -134,11 +136,11 @@ percolation::PercolationConfig make_config(const PercolateOptions& o, const bed:
       c.fines.push_back(f);
     }
   }
-  if (bed.size() == 0) throw UsageError(fmt::format("--bed: '{}' has no spheres", o.bed));
-  if (!bed.box.periodic[0] || !bed.box.periodic[1] || bed.box.periodic[2])
-    throw UsageError(fmt::format("--bed: '{}' must be periodic in x and y and bounded in z (the paper's bed); it is "
-                                 "periodic in '{}' (LAMMPS data files: --periodic)",
-                                 o.bed, bed::periodic_axes_name(bed.box.periodic)));
+  try {
+    percolation::check_bed(bed);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(fmt::format("--bed: '{}': {} (LAMMPS data files: --periodic)", o.bed, e.what()));
+  }
   return c;
 }
 

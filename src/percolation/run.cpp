@@ -53,11 +53,7 @@ double bed_top(const bed::Bed& bed) {
 }
 
 void validate(const bed::Bed& bed, const PercolationConfig& c) {
-  if (bed.size() == 0) throw std::invalid_argument("the bed has no spheres");
-  if (!bed.box.periodic[0] || !bed.box.periodic[1] || bed.box.periodic[2])
-    throw std::invalid_argument(fmt::format(
-        "the bed must be periodic in x and y and bounded in z (the paper's bed); it is periodic in '{}'",
-        bed::periodic_axes_name(bed.box.periodic)));
+  check_bed(bed);
   if (!(c.time_s > 0.0) || !std::isfinite(c.time_s)) throw std::invalid_argument("time_s must be positive and finite");
   if (!(c.dt_s > 0.0) || !std::isfinite(c.dt_s)) throw std::invalid_argument("dt_s must be positive and finite");
   if (!(c.sample_interval_s > 0.0)) throw std::invalid_argument("sample_interval_s must be positive");
@@ -72,6 +68,14 @@ void validate(const bed::Bed& bed, const PercolationConfig& c) {
 }
 
 }  // namespace
+
+void check_bed(const bed::Bed& bed) {
+  if (bed.size() == 0) throw std::invalid_argument("the bed has no spheres");
+  if (!bed.box.periodic[0] || !bed.box.periodic[1] || bed.box.periodic[2])
+    throw std::invalid_argument(fmt::format(
+        "the bed must be periodic in x and y and bounded in z (the paper's bed); it is periodic in '{}'",
+        bed::periodic_axes_name(bed.box.periodic)));
+}
 
 std::vector<double> snapshot_times(const PercolationConfig& config) {
   std::vector<double> t = config.snapshot_times_s;

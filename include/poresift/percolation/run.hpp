@@ -130,6 +130,10 @@ class PercolationRun {
   std::unique_ptr<Impl> impl_;
 };
 
+// The bed a percolation run takes: spheres, periodic in x and y, bounded in z (the paper's).
+// Throws std::invalid_argument saying what is wrong; PercolationRun's constructor calls it.
+void check_bed(const bed::Bed& bed);
+
 // The snapshot times of a config: its list (or the default), time_s added, sorted, duplicates
 // (within 1e-12 s) removed. Throws std::invalid_argument for a time outside (0, time_s].
 std::vector<double> snapshot_times(const PercolationConfig& config);
