@@ -13,6 +13,15 @@ endif()
 option(PORESIFT_BUILD_APPS "Build the poresift command-line tool" ON)
 option(PORESIFT_BUILD_TESTS "Build the test suite" ON)
 option(PORESIFT_BUILD_BENCHMARKS "Build the benchmarks in bench/" ON)
+option(PORESIFT_BUILD_PYTHON "Build the Python package (python/: pybind11, Debian's python3)" ON)
+if(PORESIFT_BUILD_PYTHON)
+  # The libraries go into the Python extension module, a shared object, as well as into the CLI.
+  # No semantic interposition: a PIC library's own functions stay inlinable and called directly,
+  # so the engines' code is what it is without PIC (bench/README, "Python package").
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+  set(PORESIFT_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python)
+endif()
 
 # Figures are drawn by matplotlib from CSV that the C++ writes. Debian's interpreter carries
 # python3-matplotlib; another python3 earlier on PATH may not, so /usr/bin is searched first.
@@ -134,6 +143,9 @@ if(PORESIFT_BUILD_TESTS)
 endif()
 if(PORESIFT_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(PORESIFT_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # ---- install and package config, so that find_package(poresift) works ----

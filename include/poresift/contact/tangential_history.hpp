@@ -7,9 +7,11 @@
 // tangential part of the velocity of i's surface relative to j's at the contact point; xi (the
 // history, m) is the accumulated v_t dt, kept in the tangent plane; the spring force on i is
 // -k_t xi, which opposes the accumulated slip of i.
+#include <array>
 #include <cmath>
 
 #include "poresift/geometry/vec3.hpp"
+#include "poresift/run/enum_names.hpp"
 
 namespace poresift::contact {
 
@@ -36,6 +38,8 @@ namespace poresift::contact {
 //     xi <- rotate_into_plane(xi, n_full).
 //   The tangential damping force then uses v_t turned into the full-step plane the same way.
 enum class TangentialScheme { standard, synchronized };
+inline constexpr std::array<run::NamedValue<TangentialScheme>, 2> kTangentialSchemeNames{
+    {{"synchronized", TangentialScheme::synchronized}, {"standard", TangentialScheme::standard}}};
 
 // Where the Coulomb limit |F_t| <= mu F_n is applied.
 //

@@ -14,6 +14,7 @@
 // A run stopped and restored gives the result of one that never stopped, bit for bit (the
 // engine's whole state, the recorder's window and the snapshots taken so far are in the
 // checkpoint); only the wall time and the engine's counters of work are the sum of the parts.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -25,11 +26,19 @@
 #include "poresift/percolation/fines_engine.hpp"
 #include "poresift/percolation/statistics.hpp"
 #include "poresift/run/control.hpp"
+#include "poresift/run/enum_names.hpp"
 
 namespace poresift::percolation {
 
 // The fines' sizes about d_f = D / R, by number (bed::SizeDistribution's kinds).
 enum class FineSizes { monodisperse, uniform, normal, log_normal };
+inline constexpr std::array<run::NamedValue<FineSizes>, 4> kFineSizesNames{{{"monodisperse", FineSizes::monodisperse},
+                                                                           {"uniform", FineSizes::uniform},
+                                                                           {"normal", FineSizes::normal},
+                                                                           {"log_normal", FineSizes::log_normal}}};
+// At the floor: removed (counted as passed), released again at the top, or held by a wall.
+inline constexpr std::array<run::NamedValue<FloorMode>, 3> kFloorModeNames{
+    {{"remove", FloorMode::remove}, {"reenter", FloorMode::reenter}, {"wall", FloorMode::wall}}};
 
 struct PercolationConfig {
   // Size ratio R = D / d_f (the median d_f of a distribution). With `fines` given, 0 takes R from

@@ -21,10 +21,14 @@
 
 #include "poresift/bed/bed.hpp"
 #include "poresift/geometry/triad.hpp"
+#include "poresift/run/enum_names.hpp"
 
 namespace poresift::throats {
 
 enum class Tessellation : std::uint8_t { weighted_delaunay, delaunay };
+// "weighted" (the power diagram, weights r^2) or "delaunay": the CLI's and Python's names.
+inline constexpr std::array<run::NamedValue<Tessellation>, 2> kTessellationNames{
+    {{"weighted", Tessellation::weighted_delaunay}, {"delaunay", Tessellation::delaunay}}};
 
 struct TessellationFacet {
   std::array<std::uint32_t, 3> site;  // the facet's triangle

@@ -1,0 +1,97 @@
+"""Fines runs from Python: the CLI's numbers for the same seed, and Ctrl-C into a checkpoint that
+resume= continues bit for bit."""
+import json
+import os
+import signal
+
+import numpy as np
+import pytest
+
+import poresift
+
+from conftest import stable
+
+
+def test_percolate_equals_the_cli_for_the_same_seed(cli, lattice_bed_path, tmp_path):
+    cli("percolate", "--bed", lattice_bed_path, "--R", "7", "--fines", "150", "--time", "0.06", "--seed", "5",
+        "--threads", "2", "--no-plot", "--quiet", "--out", tmp_path / "cli")
+    r = poresift.percolate(str(lattice_bed_path), R=7, fines=150, time=0.06, seed=5, threads=1,
+                           out=tmp_path / "py", progress=False)
+    cli_summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    assert stable(r.summary) == stable(cli_summary)
+    for name in ("timeseries.csv", "snapshot_t0.0600.csv", "depth_t0.0600.csv", "exits.csv"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    # The arrays are the files' numbers.
+    assert r.fines["position"].shape == (150, 3)
+    assert r.series["trapped_fraction"][-1] == cli_summary["trapped_fraction"]
+    assert r.trapped_fraction + r.passed_fraction <= 1.0
+    assert sum(r.depth["count"]) == r.depth["present"]
+
+
+def run_kwargs(bed):
+    return dict(bed=str(bed), R=7, fines=200, time=0.4, seed=3, threads=1)
+
+
+def test_ctrl_c_gives_a_checkpoint_that_resume_continues_bit_for_bit(lattice_bed_path, tmp_path):
+    whole = poresift.percolate(**run_kwargs(lattice_bed_path), progress=False)
+
+    calls = []
+
+    def interrupt_once(fraction, detail):  # a real SIGINT, as Ctrl-C sends it, once the run is under way
+        calls.append(fraction)
+        if len(calls) == 1:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(poresift.Interrupted) as e:
+        poresift.percolate(**run_kwargs(lattice_bed_path), out=tmp_path / "run", progress=interrupt_once)
+    assert isinstance(e.value, KeyboardInterrupt)
+    assert 0 < e.value.checkpoint.step < 0.4 / 5e-6
+    assert e.value.path == tmp_path / "run" / "checkpoint.json" and e.value.path.exists()
+    assert "resume=" in str(e.value)
+
+    for resume in (e.value.checkpoint, e.value.path, tmp_path / "run"):
+        resumed = poresift.percolate(**run_kwargs(lattice_bed_path), resume=resume, progress=False)
+        for key in whole.series:
+            np.testing.assert_array_equal(resumed.series[key], whole.series[key])
+        for key in whole.fines:
+            np.testing.assert_array_equal(resumed.fines[key], whole.fines[key])
+
+
+def test_an_exception_in_the_progress_callback_stops_the_run_and_is_raised(lattice_bed_path):
+    def fail(fraction, detail):
+        raise RuntimeError("from the callback")
+
+    with pytest.raises(RuntimeError, match="from the callback"):
+        poresift.percolate(**run_kwargs(lattice_bed_path), progress=fail)
+
+
+def test_progress_reaches_one(lattice_bed_path):
+    seen = []
+    poresift.percolate(**run_kwargs(lattice_bed_path), progress=lambda f, d: seen.append(f))
+    assert seen and seen[-1] == pytest.approx(1.0) and all(0 <= f <= 1 for f in seen)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(floor="hole"), "floor: 'hole'; allowed: remove, reenter, wall"),
+    (dict(scheme="fast"), "scheme: 'fast'; allowed: synchronized, standard"),
+    (dict(fine_distribution="normal"), "fine_width must be > 0"),
+    (dict(R=None), "R is required"),
+    (dict(snapshots=[0.5]), "snapshots: "),
+])
+def test_bad_options_raise_input_error_and_write_nothing(lattice_bed_path, tmp_path, kwargs, message):
+    args = run_kwargs(lattice_bed_path)
+    args.update(kwargs)
+    with pytest.raises(poresift.InputError) as e:
+        poresift.percolate(**args, out=tmp_path / "out", progress=False)
+    assert message in str(e.value)
+    assert not (tmp_path / "out").exists()
+
+
+def test_resume_from_another_config_is_refused(lattice_bed_path, tmp_path):
+    with pytest.raises(poresift.Interrupted) as e:
+        poresift.percolate(**run_kwargs(lattice_bed_path), out=tmp_path / "run",
+                           progress=lambda f, d: (_ for _ in ()).throw(KeyboardInterrupt))
+    other = run_kwargs(lattice_bed_path)
+    other["seed"] = 4
+    with pytest.raises(poresift.InputError, match="resume: "):
+        poresift.percolate(**other, resume=e.value.path, progress=False)
