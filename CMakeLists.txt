@@ -49,6 +49,7 @@ add_library(poresift_core
   src/packing/compression.cpp
   src/packing/bed_recipe.cpp
   src/study/bed_recipe_run.cpp
+  src/packing/scene_particles.cpp
   src/packing/scene_run.cpp
   src/throats/tessellation.cpp src/throats/analysis.cpp src/throats/passing.cpp
   src/study/threshold_curves.cpp

@@ -19,6 +19,7 @@
 
 #include "one_line_json.hpp"
 #include "poresift/io/scene_toml.hpp"
+#include "poresift/packing/scene_particles.hpp"
 
 namespace {
 
@@ -71,7 +72,8 @@ std::string settled_scene() {
 }
 
 void run_scene(benchmark::State& state, const std::string& toml, std::size_t steps) {
-  poresift::packing::SceneConfig scene = poresift::io::parse_scene_toml(toml, "bench_dem_settle.toml");
+  poresift::packing::SceneConfig scene =
+      poresift::packing::place_particles(poresift::io::parse_scene_toml(toml, "bench_dem_settle.toml"));
   scene.config.threads = static_cast<int>(state.range(0));
   const double n = static_cast<double>(scene.particles.size());
   double ke = 0.0;

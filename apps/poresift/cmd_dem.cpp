@@ -59,6 +59,8 @@ int run(DemOptions& o) {
   std::optional<packing::SceneRun> run_storage;
   try {
     run_storage.emplace(make_config(o));
+  } catch (const packing::PlacementError& e) {  // a block that does not fit, at its line
+    throw UsageError(io::InputError(e.file, e.line, e.message).what());
   } catch (const std::invalid_argument& e) {  // what only the engine sees (the time-step guard, ...)
     throw UsageError(io::InputError(o.scene, 0, e.what()).what());
   }

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <initializer_list>
 #include <limits>
-#include <random>
 #include <stdexcept>
 #include <span>
 #include <unordered_map>
@@ -15,7 +14,6 @@
 #include <toml++/toml.h>
 
 #include "poresift/io/bed_file.hpp"
-#include "poresift/packing/insertion.hpp"
 #include "toml_reader.hpp"
 
 namespace poresift::io {
@@ -216,18 +214,12 @@ void read_walls(const Reader& rd, const toml::table& root, SceneConfig& s, const
 }
 
 // The common keys of a particle block: material (required), group, velocity, angular_velocity.
-struct BlockCommon {
-  std::uint32_t material = 0;
-  std::uint32_t group = 0;
-  Vec3 velocity;
-  Vec3 angular_velocity;
-};
-BlockCommon read_common(const Reader& rd, const toml::table& t, const std::string& where, const Names& names) {
-  BlockCommon c;
+packing::BlockProperties read_common(const Reader& rd, const toml::table& t, const std::string& where, const Names& names) {
+  packing::BlockProperties c;
   c.material = lookup(rd, t, where, "material", names.materials, "material", true);
   c.group = lookup(rd, t, where, "group", names.groups, "group", false);
-  c.velocity = rd.vec3(t, where, "velocity").value_or(Vec3{});
-  c.angular_velocity = rd.vec3(t, where, "angular_velocity").value_or(Vec3{});
+  c.velocity_m_s = rd.vec3(t, where, "velocity").value_or(Vec3{});
+  c.angular_velocity_rad_s = rd.vec3(t, where, "angular_velocity").value_or(Vec3{});
   return c;
 }
 
@@ -242,19 +234,16 @@ void check_inside(const Reader& rd, const toml::table& t, const std::string& whe
   }
 }
 
-void read_particles(const Reader& rd, const toml::table& root, SceneConfig& s, const Names& names) {
+std::size_t line_of(const toml::node* n) { return n != nullptr ? n->source().begin.line : 0; }
+
+// The particle blocks, typed, in the order written (so that random insertion avoids every sphere
+// written before it); packing::place_scene_particles places them. Returns how many spheres they give.
+std::size_t read_particles(const Reader& rd, const toml::table& root, SceneConfig& s, const Names& names) {
   const toml::node* n = root.get("particles");
   if (n == nullptr) rd.fail(nullptr, "particles", "no particles: add [[particles.sphere]], [[particles.file]], "
                                                   "[[particles.lattice]] or [[particles.random]] blocks");
   const auto& pt = rd.table(*n, "particles");
   rd.check_keys(pt, "particles", {"sphere", "file", "lattice", "random"});
-  std::mt19937_64 rng(s.seed);
-  auto& P = s.particles;
-  const auto add = [&](const Vec3& x, double r, const BlockCommon& c, const Vec3& v, const Vec3& w) {
-    P.add(x, r, dem::sphere_mass(r, s.materials[c.material].density_kg_m3), c.material, c.group, v, w);
-  };
-  // Blocks are placed in the order written in the file, whatever their kind, so that random
-  // insertion avoids every sphere written before it.
   struct Block {
     std::string kind;
     std::size_t index;
@@ -270,18 +259,22 @@ void read_particles(const Reader& rd, const toml::table& root, SceneConfig& s, c
   std::sort(blocks.begin(), blocks.end(), [](const Block& x, const Block& y) {
     return x.table->source().begin.line < y.table->source().begin.line;
   });
+  std::size_t count = 0;
   for (const auto& b : blocks) {
     const auto& t = *b.table;
     const std::string where = fmt::format("particles.{}[{}]", b.kind, b.index);
+    const packing::BlockSource source{rd.file(), line_of(&t), where};
+    packing::ParticleBlock block;
     if (b.kind == "sphere") {
       rd.check_keys(t, where, {"position", "radius", "velocity", "angular_velocity", "material", "group"});
-      const BlockCommon c = read_common(rd, t, where, names);
+      const packing::BlockProperties c = read_common(rd, t, where, names);
       const Vec3 x = rd.required_vec3(t, where, "position");
       check_inside(rd, t, where, "position", s.box, x);
-      add(x, rd.positive(t, where, "radius"), c, c.velocity, c.angular_velocity);
+      block = packing::GivenSpheres{c.material, c.group, {x}, {rd.positive(t, where, "radius")}, {c.velocity_m_s},
+                                    {c.angular_velocity_rad_s}};
     } else if (b.kind == "file") {
       rd.check_keys(t, where, {"path", "format", "material", "group"});
-      const BlockCommon c = read_common(rd, t, where, names);
+      const packing::BlockProperties c = read_common(rd, t, where, names);
       std::filesystem::path path = rd.required_string(t, where, "path");
       if (path.is_relative()) path = rd.file().parent_path() / path;
       const std::string fmt_name = rd.string(t, where, "format").value_or("auto");
@@ -290,14 +283,14 @@ void read_particles(const Reader& rd, const toml::table& root, SceneConfig& s, c
       ReadOptions options;
       options.data_periodic = s.box.periodic;
       const bed::Bed bed = read_bed(path, *format, options);  // its own InputError names that file
-      for (std::size_t i = 0; i < bed.size(); ++i) {
-        check_inside(rd, t, where, "path", s.box, bed.position[i]);
-        add(bed.position[i], bed.radius[i], c, bed.velocity.empty() ? Vec3{} : bed.velocity[i],
-            bed.angular_velocity.empty() ? Vec3{} : bed.angular_velocity[i]);
-      }
+      packing::GivenSpheres g{c.material, c.group, bed.position, bed.radius, bed.velocity, bed.angular_velocity};
+      for (const Vec3& x : g.position_m) check_inside(rd, t, where, "path", s.box, x);
+      if (g.velocity_m_s.empty()) g.velocity_m_s.assign(bed.size(), Vec3{});
+      if (g.angular_velocity_rad_s.empty()) g.angular_velocity_rad_s.assign(bed.size(), Vec3{});
+      block = std::move(g);
     } else if (b.kind == "lattice") {
       rd.check_keys(t, where, {"lo", "hi", "spacing", "radius", "count", "jitter", "velocity", "material", "group"});
-      const BlockCommon c = read_common(rd, t, where, names);
+      const packing::BlockProperties c = read_common(rd, t, where, names);
       const Vec3 lo = rd.required_vec3(t, where, "lo"), hi = rd.required_vec3(t, where, "hi");
       check_inside(rd, t, where, "lo", s.box, lo);
       check_inside(rd, t, where, "hi", s.box, hi);
@@ -308,36 +301,46 @@ void read_particles(const Reader& rd, const toml::table& root, SceneConfig& s, c
       const auto limit = rd.integer(t, where, "count", 1);
       packing::LatticeFill fill{lo, hi, spacing, r, jitter, std::nullopt};
       if (limit) fill.count = static_cast<std::size_t>(*limit);
-      const auto m = packing::lattice_sites_per_axis(fill);
-      if (m[0] * m[1] * m[2] == 0) rd.fail(&t, where, "the region [lo, hi] holds no lattice site; widen it or lower spacing");
-      const std::vector<Vec3> sites = packing::fill_lattice(fill, rng);
-      if (fill.count && sites.size() < *fill.count)
-        rd.fail(t.get("count"), where + ".count", fmt::format("the lattice has only {} sites", sites.size()));
-      for (const Vec3& x : sites) add(x, r, c, c.velocity, c.angular_velocity);
+      block = packing::LatticeBlock{fill, c, source, line_of(t.get("count"))};
     } else {  // random
       rd.check_keys(t, where, {"lo", "hi", "count", "radius", "max_attempts", "velocity", "material", "group"});
-      const BlockCommon c = read_common(rd, t, where, names);
+      const packing::BlockProperties c = read_common(rd, t, where, names);
       const Vec3 lo = rd.required_vec3(t, where, "lo"), hi = rd.required_vec3(t, where, "hi");
       check_inside(rd, t, where, "lo", s.box, lo);
       check_inside(rd, t, where, "hi", s.box, hi);
       const double r = rd.positive(t, where, "radius");
-      const auto count = rd.integer(t, where, "count", 1);
-      if (!count) rd.missing(t, where, "count");
+      const auto n_count = rd.integer(t, where, "count", 1);
+      if (!n_count) rd.missing(t, where, "count");
       for (int a = 0; a < 3; ++a)
         if (!(bed::coordinate(hi, a) - bed::coordinate(lo, a) >= 2.0 * r))
           rd.fail(t.get("hi"), where + ".hi", "the region must be at least one diameter wide on every axis");
-      const auto n_count = static_cast<std::size_t>(*count);
+      const auto spheres = static_cast<std::size_t>(*n_count);
       const auto max_attempts = static_cast<std::size_t>(rd.integer(t, where, "max_attempts", 1).value_or(
-          static_cast<std::int64_t>(1000 * n_count)));
-      const packing::InsertionResult placed =
-          packing::insert_random(s.box, P.position_m, P.radius_m, {lo, hi, r, n_count, max_attempts}, rng);
-      if (!placed.complete)
-        rd.fail(&t, where, fmt::format("placed only {} of {} spheres in {} attempts; enlarge the region or lower count",
-                                       placed.centres.size(), n_count, max_attempts));
-      for (const Vec3& x : placed.centres) add(x, r, c, c.velocity, c.angular_velocity);
+          static_cast<std::int64_t>(1000 * spheres)));
+      block = packing::RandomBlock{{lo, hi, r, spheres, max_attempts}, c, source};
     }
+    try {
+      count += packing::block_size(block);  // a lattice that cannot fit is refused here, at its line
+    } catch (const packing::PlacementError& e) {
+      throw InputError(e.file, e.line, e.message);
+    }
+    s.blocks.push_back(std::move(block));
   }
-  if (P.size() == 0) rd.fail(n, "particles", "the blocks give no particles");
+  if (count == 0) rd.fail(n, "particles", "the blocks give no particles");
+  return count;
+}
+
+// The largest radius of the scene's spheres, given or to be placed.
+double largest_radius(const SceneConfig& s) {
+  double r_max = 0.0;
+  for (double r : s.particles.radius_m) r_max = std::max(r_max, r);
+  for (const auto& block : s.blocks) {
+    if (const auto* g = std::get_if<packing::GivenSpheres>(&block))
+      for (double r : g->radius_m) r_max = std::max(r_max, r);
+    else if (const auto* l = std::get_if<packing::LatticeBlock>(&block)) r_max = std::max(r_max, l->fill.radius_m);
+    else r_max = std::max(r_max, std::get<packing::RandomBlock>(block).insertion.radius_m);
+  }
+  return r_max;
 }
 
 // Calls f.template operator()<Law>() for every registered law, in registration order.
@@ -423,7 +426,7 @@ void read_simulation(const Reader& rd, const toml::table& root, SceneConfig& s) 
   s.seed = static_cast<std::uint64_t>(rd.integer(t, w, "seed", 0).value_or(1));
 }
 
-void read_output(const Reader& rd, const toml::table& root, SceneConfig& s) {
+void read_output(const Reader& rd, const toml::table& root, SceneConfig& s, std::size_t particles) {
   const toml::node* n = root.get("output");
   if (n == nullptr) return;
   const auto& t = rd.table(*n, "output");
@@ -449,9 +452,9 @@ void read_output(const Reader& rd, const toml::table& root, SceneConfig& s) {
     if (a == nullptr) rd.fail(q, "output.track", "must be an array of particle indices (0-based, in the order the particles are defined)");
     for (const auto& e : *a) {
       const auto* v = e.as_integer();
-      if (v == nullptr || v->get() < 0 || static_cast<std::size_t>(v->get()) >= s.particles.size())
+      if (v == nullptr || v->get() < 0 || static_cast<std::size_t>(v->get()) >= particles)
         rd.fail(&e, "output.track", fmt::format("each entry must be a particle index in 0 ... {} (the scene has {} particles)",
-                                                s.particles.size() == 0 ? 0 : s.particles.size() - 1, s.particles.size()));
+                                                particles == 0 ? 0 : particles - 1, particles));
       s.output.track.push_back(static_cast<std::size_t>(v->get()));
     }
   }
@@ -472,14 +475,10 @@ SceneConfig parse_scene_toml(std::string_view text, const std::filesystem::path&
   names.materials = s.material_names;
   read_groups(rd, root, s, names);
   read_walls(rd, root, s, names);
-  read_particles(rd, root, s, names);
-  read_output(rd, root, s);
-  if (s.config.skin_m == 0.0) {
-    // LIGGGHTS's bed deck uses 0.2 D: few rebuilds at settling speeds, a short pair list.
-    double r_max = 0.0;
-    for (double r : s.particles.radius_m) r_max = std::max(r_max, r);
-    s.config.skin_m = 0.4 * r_max;
-  }
+  const std::size_t particles = read_particles(rd, root, s, names);
+  read_output(rd, root, s, particles);
+  // LIGGGHTS's bed deck uses 0.2 D: few rebuilds at settling speeds, a short pair list.
+  if (s.config.skin_m == 0.0) s.config.skin_m = 0.4 * largest_radius(s);
   return s;
 }
 

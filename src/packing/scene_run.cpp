@@ -111,6 +111,7 @@ struct SceneRun::Impl {
 };
 
 SceneRun::SceneRun(SceneConfig config) : impl_(std::make_unique<Impl>()) {
+  config = place_particles(std::move(config));
   for (const std::size_t i : config.output.track)
     if (i >= config.particles.size())
       throw std::invalid_argument(fmt::format("tracked particle {} is not in 0 ... {} (the scene has {} particles)", i,

@@ -6,6 +6,8 @@
 #include <variant>
 
 #include "poresift/io/scene_toml.hpp"
+#include "poresift/packing/insertion.hpp"
+#include "poresift/packing/scene_particles.hpp"
 
 using namespace poresift;
 
@@ -69,7 +71,7 @@ std::string edit(const std::string& from, const std::string& to) {
 }  // namespace
 
 TEST(SceneToml, ExampleParses) {
-  const packing::SceneConfig s = io::read_scene_toml(PORESIFT_SOURCE_DIR "/studies/dem/settle-small.toml");
+  const packing::SceneConfig s = packing::place_particles(io::read_scene_toml(PORESIFT_SOURCE_DIR "/studies/dem/settle-small.toml"));
   EXPECT_EQ(s.particles.size(), 320u);
   EXPECT_EQ(s.materials.size(), 1u);
   EXPECT_EQ(s.material_names[0], "paper");
@@ -97,7 +99,7 @@ TEST(SceneToml, ExampleParses) {
 }
 
 TEST(SceneToml, BaseParsesGroupsAndExplicitSpheres) {
-  const packing::SceneConfig s = io::parse_scene_toml(kBase, "scene.toml");
+  const packing::SceneConfig s = packing::place_particles(io::parse_scene_toml(kBase, "scene.toml"));
   ASSERT_EQ(s.particles.size(), 2u);
   EXPECT_EQ(s.particles.groups.size(), 3u);  // all, bed, fines
   EXPECT_TRUE(s.particles.frozen(0));
@@ -110,8 +112,8 @@ TEST(SceneToml, BaseParsesGroupsAndExplicitSpheres) {
 TEST(SceneToml, RandomInsertionIsNonOverlappingAndSeeded) {
   std::string t = kBase + "[[particles.random]]\ncount = 200\nradius = 0.002\nlo = [0, 0, 0.03]\nhi = [0.05, 0.05, 0.1]\n"
                           "material = \"paper\"\n";
-  const packing::SceneConfig a = io::parse_scene_toml(t, "scene.toml");
-  const packing::SceneConfig b = io::parse_scene_toml(t, "scene.toml");
+  const packing::SceneConfig a = packing::place_particles(io::parse_scene_toml(t, "scene.toml"));
+  const packing::SceneConfig b = packing::place_particles(io::parse_scene_toml(t, "scene.toml"));
   ASSERT_EQ(a.particles.size(), 202u);
   EXPECT_EQ(a.particles.position_m, b.particles.position_m);
   for (std::size_t i = 0; i < a.particles.size(); ++i)
@@ -121,6 +123,76 @@ TEST(SceneToml, RandomInsertionIsNonOverlappingAndSeeded) {
       d.y -= 0.05 * std::round(d.y / 0.05);
       EXPECT_GE(norm(d), a.particles.radius_m[i] + a.particles.radius_m[j]) << i << " " << j;
     }
+}
+
+// The reader returns the blocks as typed specs with their lines and places nothing; packing
+// places them with one generator seeded by the scene's seed, lattice jitter and random insertion
+// drawing in the order written: the same centres as the generators called directly.
+TEST(SceneToml, BlocksAreReadThenPlacedByPacking) {
+  const std::string t = kBase +
+                        "[[particles.lattice]]\nlo = [0, 0, 0.03]\nhi = [0.05, 0.05, 0.05]\nspacing = 0.006\nradius = 0.002\n"
+                        "jitter = 0.5\ncount = 30\nmaterial = \"paper\"\n"
+                        "[[particles.random]]\ncount = 20\nradius = 0.002\nlo = [0, 0, 0.06]\nhi = [0.05, 0.05, 0.1]\n"
+                        "material = \"paper\"\nvelocity = [0, 0, -0.5]\n";
+  const packing::SceneConfig read = io::parse_scene_toml(t, "scene.toml");
+  EXPECT_EQ(read.particles.size(), 0u);  // nothing placed by io
+  ASSERT_EQ(read.blocks.size(), 4u);
+  const auto* lattice = std::get_if<packing::LatticeBlock>(&read.blocks[2]);
+  ASSERT_NE(lattice, nullptr);
+  EXPECT_EQ(lattice->source.file, "scene.toml");
+  EXPECT_EQ(lattice->source.line, 35u);  // kBase has 34 lines
+  EXPECT_EQ(lattice->source.where, "particles.lattice[0]");
+  EXPECT_EQ(lattice->fill.count, std::optional<std::size_t>(30));
+  ASSERT_NE(std::get_if<packing::RandomBlock>(&read.blocks[3]), nullptr);
+
+  const packing::SceneConfig placed = packing::place_particles(read);
+  EXPECT_TRUE(placed.blocks.empty());
+  ASSERT_EQ(placed.particles.size(), 52u);
+  // The generators directly, from the same seed, in the same order.
+  std::mt19937_64 rng(read.seed);
+  std::vector<Vec3> centres{{0.01, 0.01, 0.01}, {0.01, 0.01, 0.02}};
+  std::vector<double> radii{0.0025, 0.001};
+  for (const Vec3& x : packing::fill_lattice(lattice->fill, rng)) centres.push_back(x), radii.push_back(0.002);
+  const auto random = packing::insert_random(read.box, centres, radii,
+                                             std::get<packing::RandomBlock>(read.blocks[3]).insertion, rng);
+  ASSERT_TRUE(random.complete);
+  centres.insert(centres.end(), random.centres.begin(), random.centres.end());
+  EXPECT_EQ(placed.particles.position_m, centres);
+  EXPECT_EQ(placed.particles.velocity_m_s.back(), (Vec3{0, 0, -0.5}));
+  EXPECT_EQ(placed.particles.mass_kg[2], dem::sphere_mass(0.002, 2500.0));
+  // place_scene_particles is pure: the same generator state, the same particles.
+  std::mt19937_64 again(read.seed);
+  EXPECT_EQ(packing::place_scene_particles(read, again).position_m, centres);
+}
+
+// A block that does not fit is refused naming the scene file and the block's line: a lattice by
+// the reader (the geometry decides), random insertion when placed (PlacementError, which the CLI
+// prints as the reader's InputError).
+TEST(SceneToml, BlockThatDoesNotFitNamesFileAndLine) {
+  const std::string lattice = kBase + "[[particles.lattice]]\nlo = [0, 0, 0.03]\nhi = [0.05, 0.05, 0.04]\nspacing = 0.006\n"
+                                      "radius = 0.002\ncount = 500\nmaterial = \"paper\"\n";
+  const io::InputError e = refusal(lattice);
+  EXPECT_EQ(e.line, 40u) << e.what();  // the count key
+  EXPECT_EQ(e.message, "particles.lattice[0].count: the lattice has only 64 sites");
+  const io::InputError none = refusal(edit("[[walls]]", "[[particles.lattice]]\nlo = [0, 0, 0.03]\nhi = [0.05, 0.05, 0.032]\n"
+                                                        "spacing = 0.006\nradius = 0.002\nmaterial = \"paper\"\n[[walls]]"));
+  EXPECT_EQ(none.line, 19u) << none.what();
+  EXPECT_NE(none.message.find("particles.lattice[0]: the region [lo, hi] holds no lattice site"), std::string::npos);
+
+  const std::string crowded = kBase + "[[particles.random]]\ncount = 5000\nradius = 0.004\nlo = [0, 0, 0.03]\n"
+                                      "hi = [0.05, 0.05, 0.1]\nmax_attempts = 20000\nmaterial = \"paper\"\n";
+  const packing::SceneConfig read = io::parse_scene_toml(crowded, "scene.toml");  // reading accepts it
+  try {
+    (void)packing::place_particles(read);
+    ADD_FAILURE() << "5000 spheres of 8 mm fitted";
+  } catch (const packing::PlacementError& p) {
+    EXPECT_EQ(p.file, "scene.toml");
+    EXPECT_EQ(p.line, 35u);
+    EXPECT_EQ(p.message.rfind("particles.random[0]: placed only ", 0), 0u) << p.what();
+    EXPECT_NE(p.message.find("of 5000 spheres in 20000 attempts; enlarge the region or lower count"), std::string::npos);
+    EXPECT_EQ(std::string(p.what()), "scene.toml:35: " + p.message);
+  }
+  EXPECT_THROW(packing::SceneRun{read}, packing::PlacementError);
 }
 
 struct Refusal {
@@ -172,7 +244,7 @@ TEST(SceneToml, MissingPiecesAreNamed) {
   // The engine's own checks (here the time-step guard) name the scene file.
   const packing::SceneConfig s = io::parse_scene_toml(edit("dt = 5e-6", "dt = 1e-3"), "scene.toml");
   try {
-    (void)io::build_simulation(s);
+    (void)io::build_simulation(packing::place_particles(s));
     ADD_FAILURE() << "dt = 1e-3 accepted";
   } catch (const io::InputError& e) {
     EXPECT_EQ(e.file, "scene.toml");

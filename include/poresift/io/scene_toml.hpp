@@ -97,13 +97,19 @@
 
 namespace poresift::io {
 
-// Reads and validates a scene; throws InputError (file, line, what is wrong and allowed).
+// Reads and validates a scene; throws InputError (file, line, what is wrong and allowed). The
+// particles come as typed blocks (SceneConfig::blocks, each with its file and line), which
+// packing::place_particles places (packing::SceneRun does it first): the reader generates nothing.
+// Whatever the geometry decides is checked here (a lattice without sites or with fewer than its
+// count); only random insertion out of attempts is refused when placed (packing::PlacementError,
+// at the block's line).
 packing::SceneConfig read_scene_toml(const std::filesystem::path& path);
 // The same from text in memory; `source` names it in messages and anchors relative bed paths.
 packing::SceneConfig parse_scene_toml(std::string_view text, const std::filesystem::path& source);
 
-// The simulation of a scene. Problems only the engine can see (the time-step guard, a box too
-// small for the cutoff) are rethrown as InputError naming the scene file.
+// The simulation of a scene whose blocks are placed (packing::place_particles). Problems only the
+// engine can see (the time-step guard, a box too small for the cutoff) are rethrown as InputError
+// naming the scene file.
 dem::Simulation build_simulation(const packing::SceneConfig& scene);
 
 // The scene's particles as a bed (id = index + 1, type = group index + 1, velocities included),

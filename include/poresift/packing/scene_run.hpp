@@ -17,8 +17,9 @@
 // checkpoint: they went to the observer (the CLI's files, which a resumed run appends to).
 //
 // Why packing/: a scene drives dem::Simulation as the bed protocols do, and its particle blocks
-// are placed by packing/insertion.hpp (the parser places them, so that a block that does not fit
-// is reported at its file line).
+// (lattices, random insertion) are placed here: the reader returns them as typed blocks with their
+// file lines (packing/scene_particles.hpp), and SceneRun places them first (place_particles), so
+// that a block that does not fit is still reported at its file line.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -33,6 +34,7 @@
 #include "poresift/dem/simulation.hpp"
 #include "poresift/dem/walls.hpp"
 #include "poresift/geometry/vec3.hpp"
+#include "poresift/packing/scene_particles.hpp"
 #include "poresift/run/control.hpp"
 
 namespace poresift::packing {
@@ -53,12 +55,13 @@ struct SceneConfig {
   std::filesystem::path source;  // the scene file (or the name given to io::parse_scene_toml)
   std::vector<std::string> material_names;  // parallel to materials
   std::vector<contact::Material> materials;
-  dem::Particles particles;  // with its GroupTable
+  dem::Particles particles;  // with its GroupTable; spheres given directly come first
+  std::vector<ParticleBlock> blocks;  // then these, in order, once placed (place_particles; SceneRun does)
   std::vector<dem::Wall> walls;
   bed::Box box;
   dem::SimulationConfig config;
   std::size_t steps = 0;  // the run length, from step 0
-  std::uint64_t seed = 1;
+  std::uint64_t seed = 1;  // of the blocks' placement (lattice jitter, random insertion)
   SceneOutput output;
 };
 
@@ -118,7 +121,8 @@ struct SceneCheckpoint {
 
 class SceneRun {
  public:
-  // Builds the simulation; throws std::invalid_argument with what the engine refuses (the
+  // Places the config's blocks (place_particles: PlacementError names a block that does not fit)
+  // and builds the simulation; throws std::invalid_argument with what the engine refuses (the
   // time-step guard, a box too small for the cutoff, ...) or a tracked index out of range.
   explicit SceneRun(SceneConfig config);
   ~SceneRun();
