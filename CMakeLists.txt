@@ -104,6 +104,7 @@ add_library(poresift_io
   src/io/dem_state.cpp
   src/io/scene_output.cpp
   src/io/report.cpp
+  src/io/reproduce_output.cpp
   src/io/study_cache.cpp
   src/io/paper_plan.cpp
   src/io/bed_config.cpp
@@ -124,7 +125,7 @@ target_compile_definitions(poresift_io PRIVATE PORESIFT_VERSION_STRING="${PROJEC
 add_library(poresift_reproduce src/reproduce/reproduce.cpp)
 add_library(poresift::reproduce ALIAS poresift_reproduce)
 set_target_properties(poresift_reproduce PROPERTIES EXPORT_NAME reproduce)
-target_link_libraries(poresift_reproduce PUBLIC poresift_io PRIVATE fmt::fmt nlohmann_json::nlohmann_json poresift_warnings)
+target_link_libraries(poresift_reproduce PUBLIC poresift_io PRIVATE fmt::fmt poresift_warnings)
 
 if(PORESIFT_BUILD_APPS)
   add_subdirectory(apps/poresift)

@@ -17,7 +17,6 @@
 #include <vector>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include "poresift/io/bed_config.hpp"
 #include "poresift/io/bed_file.hpp"
@@ -27,6 +26,7 @@
 #include "poresift/io/paper_plan.hpp"
 #include "poresift/io/percolation_output.hpp"
 #include "poresift/io/report.hpp"
+#include "poresift/io/reproduce_output.hpp"
 #include "poresift/io/study_cache.hpp"
 #include "poresift/percolation/run.hpp"
 #include "poresift/study/bed_recipe_run.hpp"
@@ -481,27 +481,16 @@ std::filesystem::path latest_snapshot(const std::filesystem::path& entry, const 
   return best;
 }
 
-const char* kind_name(study::FigureKind k) {
-  switch (k) {
-    case study::FigureKind::passing: return "passing";
-    case study::FigureKind::overlaps: return "overlaps";
-    case study::FigureKind::configurations: return "configurations";
-    case study::FigureKind::snapshots: return "snapshots";
-  }
-  return "?";
-}
-
 // Writes the section's data (what its figures show, for users to load) and returns the figure
-// manifests for plots/reproduce.py.
-nlohmann::json section_data(const study::SectionSpec& sec, const Runs& runs, const Quantities& q,
-                            const std::filesystem::path& dir, study::ReportSection& out) {
+// manifests for plots/reproduce.py (io::write_figures_manifest).
+std::vector<io::FigureManifest> section_data(const study::SectionSpec& sec, const Runs& runs, const Quantities& q,
+                                             const std::filesystem::path& dir, study::ReportSection& out) {
   const auto sub = dir / sec.id;
   std::filesystem::create_directories(sub);
-  nlohmann::json figures = nlohmann::json::array();
+  std::vector<io::FigureManifest> figures;
   for (const auto& fig : sec.figures) {
     const std::string stem = fig.file.substr(0, fig.file.size() - 4);
-    nlohmann::json m{{"kind", kind_name(fig.kind)}, {"out", (sub / fig.file).string()}, {"title", fig.title}};
-    nlohmann::json series = nlohmann::json::array();
+    io::FigureManifest m{fig.kind, (sub / fig.file).string(), fig.title, {}, {}};
     const auto rel = [&](const std::string& name) {
       out.data.push_back(sec.id + "/" + name);
       return (sub / name).string();
@@ -521,7 +510,7 @@ nlohmann::json section_data(const study::SectionSpec& sec, const Runs& runs, con
         }
         const std::string path = rel(stem + ".csv");
         io::write_labelled_csv(path, t);
-        m["csv"] = path;
+        m.csv = path;
         break;
       }
       case study::FigureKind::overlaps: {
@@ -538,7 +527,7 @@ nlohmann::json section_data(const study::SectionSpec& sec, const Runs& runs, con
         }
         const std::string path = rel(stem + ".csv");
         io::write_labelled_csv(path, t);
-        m["csv"] = path;
+        m.csv = path;
         break;
       }
       case study::FigureKind::configurations: {
@@ -552,7 +541,7 @@ nlohmann::json section_data(const study::SectionSpec& sec, const Runs& runs, con
         }
         const std::string path = rel(stem + ".csv");
         io::write_labelled_csv(path, t);
-        m["csv"] = path;
+        m.csv = path;
         break;
       }
       case study::FigureKind::snapshots: {
@@ -562,12 +551,8 @@ nlohmann::json section_data(const study::SectionSpec& sec, const Runs& runs, con
           const std::string depth = rel(name + "_depth.csv");
           std::filesystem::copy_file(latest_snapshot(c.entry, "snapshot_t"), snap, std::filesystem::copy_options::overwrite_existing);
           std::filesystem::copy_file(latest_snapshot(c.entry, "depth_t"), depth, std::filesystem::copy_options::overwrite_existing);
-          series.push_back({{"case", name},
-                            {"label", c.label},
-                            {"snapshot", snap},
-                            {"depth", depth},
-                            {"trapped_fraction", c.summary.number("trapped_fraction").value_or(0.0)},
-                            {"time", c.summary.number("time").value_or(0.0)}});
+          m.series.push_back({name, c.label, false, snap, depth, c.summary.number("trapped_fraction").value_or(0.0),
+                              c.summary.number("time").value_or(0.0)});
         }
         break;
       }
@@ -576,11 +561,10 @@ nlohmann::json section_data(const study::SectionSpec& sec, const Runs& runs, con
       for (const auto& name : fig.cases) {
         const CaseRun& c = *runs.find(name);
         const bool dashed = std::find(fig.dashed.begin(), fig.dashed.end(), name) != fig.dashed.end();
-        series.push_back({{"case", name}, {"label", c.label}, {"dashed", dashed}});
+        m.series.push_back({name, c.label, dashed, {}, {}, 0.0, 0.0});
       }
     }
-    m["series"] = series;
-    figures.push_back(m);
+    figures.push_back(std::move(m));
     out.figures.push_back(sec.id + "/" + fig.file);
   }
   return figures;
@@ -672,11 +656,10 @@ run::Outcome ReproduceRun::run(const run::ProgressCallback& progress, const run:
   if (!finished) return run::Outcome::stopped;
 
   const Quantities q(s.runs);
-  nlohmann::json manifest{{"figures", nlohmann::json::array()}};
+  std::vector<io::FigureManifest> manifest;
   for (const auto& sec : plan.sections) {
     study::ReportSection out = evaluate_section(sec, q);
-    nlohmann::json figs = section_data(sec, s.runs, q, dir, out);
-    for (auto& f : figs) manifest["figures"].push_back(f);
+    for (auto& f : section_data(sec, s.runs, q, dir, out)) manifest.push_back(std::move(f));
     if (!o.figures) out.figures.clear();
     bool cached = true;
     double wall = 0.0;
@@ -695,7 +678,7 @@ run::Outcome ReproduceRun::run(const run::ProgressCallback& progress, const run:
   report.sections = std::move(sections);
   if (o.figures) {
     result.figures_manifest = dir / "figures.json";
-    io::write_file_atomically(result.figures_manifest, manifest.dump(1) + "\n");
+    io::write_figures_manifest(result.figures_manifest, manifest);
     if (o.draw_figures) o.draw_figures(result.thresholds_dir, result.figures_manifest);
   }
   report.wall_time_s = std::chrono::duration<double>(clock::now() - t0).count();
@@ -706,20 +689,9 @@ run::Outcome ReproduceRun::run(const run::ProgressCallback& progress, const run:
 
 std::string summary_json(const ReproduceRun& run, int indent) {
   const ReproduceResult& r = run.result();
-  const std::filesystem::path& dir = run.config().out;
-  const nlohmann::json j{{"out", dir.string()},
-                         {"report", (dir / "report.md").string()},
-                         {"quick", run.config().quick},
-                         {"sections", r.report.sections.size()},
-                         {"cases", r.cases.size()},
-                         {"cases_cached", r.cases_cached},
-                         {"numbers_agree", r.totals.numbers_agree},
-                         {"numbers_differ", r.totals.numbers_differ},
-                         {"numbers_not_compared", r.totals.numbers_not_compared},
-                         {"claims_hold", r.totals.claims_hold},
-                         {"claims_fail", r.totals.claims_fail},
-                         {"wall_time_s", r.report.wall_time_s}};
-  return j.dump(indent);
+  return io::reproduce_summary_json({run.config().out, run.config().quick, r.report.sections.size(), r.cases.size(),
+                                     r.cases_cached, r.totals, r.report.wall_time_s},
+                                    indent);
 }
 
 }  // namespace poresift::reproduce
