@@ -53,6 +53,7 @@ add_library(poresift_core
   src/packing/scene_run.cpp
   src/throats/tessellation.cpp src/throats/analysis.cpp src/throats/passing.cpp
   src/study/threshold_curves.cpp
+  src/study/threshold_tables.cpp
   src/study/paper_closed_forms.cpp
   src/study/throat_study.cpp
   src/study/paper_plan.cpp
@@ -104,6 +105,7 @@ add_library(poresift_io
   src/io/dem_state.cpp
   src/io/scene_output.cpp
   src/io/report.cpp
+  src/io/threshold_output.cpp
   src/io/reproduce_output.cpp
   src/io/study_cache.cpp
   src/io/paper_plan.cpp
