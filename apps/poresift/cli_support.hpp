@@ -3,13 +3,16 @@
 // what is allowed, and output helpers. Exit codes: 0 success, 1 runtime failure, 2 bad input.
 #include <array>
 #include <filesystem>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "poresift/io/input_error.hpp"
 #include "poresift/run/control.hpp"
 
 namespace poresift::cli {
@@ -35,6 +38,18 @@ CLI::Validator finite_in(double lo, double hi, bool lo_open, bool hi_open);
 CLI::Validator positive_finite();
 CLI::Validator nonnegative_finite();
 
+// The value of `named` whose name `value` is; UsageError "OPTION: 'VALUE'; allowed: a, b, c" otherwise.
+template <class T>
+T named_choice(const std::string& option, const std::string& value,
+               std::initializer_list<std::pair<const char*, T>> named) {
+  std::string allowed;
+  for (const auto& [name, v] : named) {
+    if (value == name) return v;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(name);
+  }
+  throw UsageError(option + ": '" + value + "'; allowed: " + allowed);
+}
+
 // --periodic: the axes named ("xy", "xyz", "none"); a UsageError saying what is allowed otherwise.
 std::array<bool, 3> periodic_option(const std::string& text);
 
@@ -45,6 +60,21 @@ std::filesystem::path prepare_output_directory(const std::string& out);
 // The options every long run (dem, bed, percolate) shares: --threads, --resume, --json, --quiet.
 void add_long_run_options(CLI::App* app, int& threads, std::string& resume, bool& json, bool& quiet,
                           const std::string& json_description = "Print one JSON object");
+
+// --resume CHECKPOINT (nothing when empty): `restore(checkpoint)` reads it and restores the run from
+// it; what they refuse (an io::InputError naming the file, a std::invalid_argument saying what does
+// not fit) becomes a UsageError "--resume: ...".
+template <class Restore>
+void resume_run(const std::string& checkpoint, Restore&& restore) {
+  if (checkpoint.empty()) return;
+  try {
+    restore(checkpoint);
+  } catch (const io::InputError& e) {
+    throw UsageError(std::string("--resume: ") + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--resume: ") + e.what());
+  }
+}
 
 // A checkpoint.json given to --resume, parsed; UsageError ("--resume: ...") if it cannot be
 // opened or is not JSON. The caller checks that it is its own kind of checkpoint.

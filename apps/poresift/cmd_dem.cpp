@@ -65,15 +65,7 @@ int run(DemOptions& o) {
     throw UsageError(io::InputError(o.scene, 0, e.what()).what());
   }
   packing::SceneRun& run = *run_storage;
-  if (!o.resume.empty()) {
-    try {
-      run.restore(io::read_scene_checkpoint(o.resume, run));
-    } catch (const io::InputError& e) {
-      throw UsageError(fmt::format("--resume: {}", e.what()));
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(fmt::format("--resume: {}", e.what()));
-    }
-  }
+  resume_run(o.resume, [&](const std::string& path) { run.restore(io::read_scene_checkpoint(path, run)); });
   if (o.out.empty()) o.out = std::filesystem::path(o.scene).stem().string() + "-out";
   const std::filesystem::path dir = prepare_output_directory(o.out);
 

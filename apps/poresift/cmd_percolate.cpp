@@ -14,7 +14,6 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <optional>
 
@@ -31,30 +30,20 @@
 namespace poresift::cli {
 namespace {
 
+// Most options go straight into the library's config; the rest are named choices, files and flags.
 struct PercolateOptions {
+  percolation::PercolationConfig config;
   std::string bed;
   std::string format = "auto";
   std::string periodic = "xy";
   double reference_diameter = 0.0;
-  double R = 0.0;
-  std::size_t fines = 5000;
-  double time = 1.5;
-  std::uint64_t seed = 1;
   std::string out = "percolate-out";
   bool json = false;
-  int threads = 0;
-  double layer = 2.0;
   std::string floor = "remove";
   std::string scheme = "synchronized";
-  double dt = 5e-6;
   std::string fines_from;
   std::string distribution = "monodisperse";
-  double width = 0.0;
   std::string snapshots;
-  double sample_interval = 0.005;
-  double trap_window = 0.05;
-  double trap_displacement = 0.01;
-  bool exact = false;
   bool no_limit_force = false;
   bool no_plot = false;
   bool no_vtk = false;
@@ -80,40 +69,26 @@ bed::Bed read_bed_file(const std::string& path, const PercolateOptions& o, const
 // The options mapped onto the library's config (percolation/run.hpp); what CLI11 cannot check alone
 // is checked here, with the option's name in the message.
 percolation::PercolationConfig make_config(const PercolateOptions& o, const bed::Bed& bed) {
-  static const std::map<std::string, percolation::FloorMode> floors{
-      {"remove", percolation::FloorMode::remove}, {"reenter", percolation::FloorMode::reenter}, {"wall", percolation::FloorMode::wall}};
-  static const std::map<std::string, contact::TangentialScheme> schemes{
-      {"synchronized", contact::TangentialScheme::synchronized}, {"standard", contact::TangentialScheme::standard}};
-  static const std::map<std::string, percolation::FineSizes> sizes{{"monodisperse", percolation::FineSizes::monodisperse},
-                                                                   {"uniform", percolation::FineSizes::uniform},
-                                                                   {"normal", percolation::FineSizes::normal},
-                                                                   {"log_normal", percolation::FineSizes::log_normal}};
-  if (!floors.count(o.floor)) throw UsageError(fmt::format("--floor: '{}'; allowed: remove, reenter, wall", o.floor));
-  if (!schemes.count(o.scheme)) throw UsageError(fmt::format("--scheme: '{}'; allowed: synchronized, standard", o.scheme));
-  if (!sizes.count(o.distribution))
-    throw UsageError(fmt::format("--fine-distribution: '{}'; allowed: monodisperse, uniform, normal, log_normal", o.distribution));
-  if (o.distribution != "monodisperse" && !(o.width > 0.0))
+  using percolation::FineSizes;
+  using percolation::FloorMode;
+  const auto floor = named_choice<FloorMode>("--floor", o.floor,
+                                             {{"remove", FloorMode::remove}, {"reenter", FloorMode::reenter}, {"wall", FloorMode::wall}});
+  const auto scheme = named_choice<contact::TangentialScheme>(
+      "--scheme", o.scheme, {{"synchronized", contact::TangentialScheme::synchronized}, {"standard", contact::TangentialScheme::standard}});
+  const auto sizes = named_choice<FineSizes>("--fine-distribution", o.distribution,
+                                             {{"monodisperse", FineSizes::monodisperse}, {"uniform", FineSizes::uniform},
+                                              {"normal", FineSizes::normal}, {"log_normal", FineSizes::log_normal}});
+  if (o.distribution != "monodisperse" && !(o.config.size_width > 0.0))
     throw UsageError("--fine-width must be > 0 with a --fine-distribution other than monodisperse");
   if (o.fines_from.empty() && o.R_opt->count() == 0) throw UsageError("--R is required (or --fines-from FILE)");
   if (!o.fines_from.empty() && o.fines_opt->count() > 0)
     throw UsageError("--fines and --fines-from exclude each other (the file gives the fines)");
 
-  percolation::PercolationConfig c;
-  c.R = o.R_opt->count() > 0 ? o.R : 0.0;
-  c.n_fines = o.fines;
-  c.sizes = sizes.at(o.distribution);
-  c.size_width = o.width;
-  c.time_s = o.time;
-  c.seed = o.seed;
-  c.release_layer_over_D = o.layer;
-  c.floor = floors.at(o.floor);
-  c.scheme = schemes.at(o.scheme);
-  c.dt_s = o.dt;
-  c.exact = o.exact;
+  percolation::PercolationConfig c = o.config;
+  c.sizes = sizes;
+  c.floor = floor;
+  c.scheme = scheme;
   c.limit_force = !o.no_limit_force;
-  c.threads = o.threads;
-  c.sample_interval_s = o.sample_interval;
-  c.trapping = {o.trap_window, o.trap_displacement};
   c.bed_source = o.bed;
   c.fines_source = o.fines_from;
   if (!o.snapshots.empty()) {
@@ -128,13 +103,7 @@ percolation::PercolationConfig make_config(const PercolateOptions& o, const bed:
   if (!o.fines_from.empty()) {
     const bed::Bed fb = read_bed_file(o.fines_from, o, "--fines-from");
     if (fb.size() == 0) throw UsageError(fmt::format("--fines-from: '{}' has no spheres", o.fines_from));
-    for (std::size_t i = 0; i < fb.size(); ++i) {
-      percolation::Fine f;
-      f.position_m = fb.position[i];
-      f.radius_m = fb.radius[i];
-      if (!fb.velocity.empty()) f.velocity_m_s = fb.velocity[i];
-      c.fines.push_back(f);
-    }
+    c.fines = percolation::fines_from_bed(fb);
   }
   try {
     percolation::check_bed(bed);
@@ -160,15 +129,7 @@ int run(PercolateOptions& o) {
     throw UsageError(o.fines_from.empty() ? e.what() : fmt::format("--fines-from '{}': {}", o.fines_from, e.what()));
   }
   percolation::PercolationRun& run = *run_storage;
-  if (!o.resume.empty()) {
-    try {
-      run.restore(io::read_percolation_checkpoint(o.resume, run));
-    } catch (const io::InputError& e) {
-      throw UsageError(fmt::format("--resume: {}", e.what()));
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(fmt::format("--resume: {}", e.what()));
-    }
-  }
+  resume_run(o.resume, [&](const std::string& path) { run.restore(io::read_percolation_checkpoint(path, run)); });
   const std::filesystem::path dir = prepare_output_directory(o.out);
 
   InterruptGuard interrupt;
@@ -177,8 +138,7 @@ int run(PercolateOptions& o) {
   bar.finish();
   const percolation::PercolationResult r = run.result();
   if (outcome == run::Outcome::stopped) {
-    io::write_percolation_checkpoint(dir, run);
-    for (const auto& s : r.snapshots) io::write_percolation_snapshot(dir, r, s, !o.no_vtk);
+    io::write_percolation_stopped(dir, run, !o.no_vtk);
     const std::string checkpoint = (dir / "checkpoint.json").string();
     std::cerr << fmt::format("poresift percolate: interrupted by signal {} at t = {:.6g} s; checkpoint written to {}; "
                              "continue with the same command and --resume {}\n",
@@ -194,20 +154,7 @@ int run(PercolateOptions& o) {
     std::cout << io::percolation_summary_json(run.config(), r, o.out, -1) << '\n';
     return 0;
   }
-  const auto& last = r.series.back();
-  const auto& dist = r.depth;
-  std::cout << fmt::format("poresift percolate {}: {} fines (R = {:.4g}) through {} bed spheres, t = {:.4g} s ({} steps) in {:.3g} s, "
-                           "{:.3g} fine-steps/s\n",
-                           o.bed, r.n_fines, r.R, r.bed_spheres, r.time_s, r.steps, r.wall_time_s,
-                           static_cast<double>(r.fine_steps) / r.wall_time_s)
-            << fmt::format("  trapped {:.4f}  passed {:.4f}  mean depth {:.4g} D  slow (< 1 mm/s in the bed) {:.4f}\n",
-                           last.trapped_fraction, last.passed_fraction, last.mean_depth_over_D,
-                           static_cast<double>(last.slow) / static_cast<double>(r.n_fines))
-            << fmt::format("  depth distribution: normal mu {:.4g} sigma {:.4g} (KS {:.3f}), log-normal mu {:.4g} sigma {:.4g} "
-                           "(KS {:.3f}): {}\n",
-                           dist.normal.mu, dist.normal.sigma, dist.normal.ks, dist.log_normal.mu, dist.log_normal.sigma,
-                           dist.log_normal.ks, dist.preferred)
-            << fmt::format("  wrote {}/\n", o.out);
+  std::cout << io::percolation_summary_text(r, o.bed, o.out);
   return 0;
 }
 
@@ -224,35 +171,35 @@ Subcommand add_percolate_command(CLI::App& root) {
   app->add_option("--periodic", o->periodic, "Periodic axes of a LAMMPS data file (it does not say)")->default_val("xy");
   app->add_option("--reference-diameter", o->reference_diameter, "The bed's D [m] (default: midpoint of its diameter range)")
       ->check(positive_finite());
-  o->R_opt = app->add_option("--R", o->R, "Size ratio R = D/d_f of the fines (the median d_f of a distribution)")
+  o->R_opt = app->add_option("--R", o->config.R, "Size ratio R = D/d_f of the fines (the median d_f of a distribution)")
                  ->check(finite_in(1.0, 1e6, true, false));
-  o->fines_opt = app->add_option("--fines", o->fines, "Number of fines")->check(CLI::Range(std::size_t{1}, std::size_t{100000000}))->default_val(5000);
-  app->add_option("--time", o->time, "Simulated time [s]")->check(positive_finite())->default_val(1.5);
-  app->add_option("--seed", o->seed, "Seed of the release positions (and of a size distribution)")->default_val(1);
+  o->fines_opt = app->add_option("--fines", o->config.n_fines, "Number of fines")->check(CLI::Range(std::size_t{1}, std::size_t{100000000}))->default_val(5000);
+  app->add_option("--time", o->config.time_s, "Simulated time [s]")->check(positive_finite())->default_val(1.5);
+  app->add_option("--seed", o->config.seed, "Seed of the release positions (and of a size distribution)")->default_val(1);
   app->add_option("--out", o->out, "Output directory")->default_val("percolate-out");
-  app->add_option("--layer", o->layer, "Release layer above the free surface, in units of D")->check(positive_finite())->default_val(2.0);
+  app->add_option("--layer", o->config.release_layer_over_D, "Release layer above the free surface, in units of D")->check(positive_finite())->default_val(2.0);
   app->add_option("--floor", o->floor, "At the floor: remove (counted as passed), reenter (released again at the top), wall")
       ->default_val("remove");
   app->add_option("--scheme", o->scheme, "Tangential history: synchronized (Vyas et al. 2025) or standard (LIGGGHTS)")
       ->default_val("synchronized");
-  app->add_option("--dt", o->dt, "Time step [s]")->check(positive_finite())->default_val(5e-6);
+  app->add_option("--dt", o->config.dt_s, "Time step [s]")->check(positive_finite())->default_val(5e-6);
   app->add_option("--fines-from", o->fines_from, "Take the fines (centres, radii) from this file instead (e.g. a LIGGGHTS dump)");
   app->add_option("--fine-distribution", o->distribution, "Fine sizes: monodisperse, uniform, normal, log_normal (by number)")
       ->default_val("monodisperse");
-  app->add_option("--fine-width", o->width, "uniform: half-width w; normal: sigma / d_f; log_normal: sigma of ln d")
+  app->add_option("--fine-width", o->config.size_width, "uniform: half-width w; normal: sigma / d_f; log_normal: sigma of ln d")
       ->check(nonnegative_finite())
       ->default_val(0.0);
   app->add_option("--snapshots", o->snapshots, "Snapshot times [s], comma-separated (default: 0.5, 1, 1.5 below --time, and --time)");
-  app->add_option("--sample-interval", o->sample_interval, "Spacing of the statistics samples [s]")->check(positive_finite())->default_val(0.005);
-  app->add_option("--trap-window", o->trap_window, "Trapped: moved less than --trap-displacement over this window [s]")
+  app->add_option("--sample-interval", o->config.sample_interval_s, "Spacing of the statistics samples [s]")->check(positive_finite())->default_val(0.005);
+  app->add_option("--trap-window", o->config.trapping.window_s, "Trapped: moved less than --trap-displacement over this window [s]")
       ->check(positive_finite())
       ->default_val(0.05);
-  app->add_option("--trap-displacement", o->trap_displacement, "... in units of D")->check(positive_finite())->default_val(0.01);
-  app->add_flag("--exact", o->exact, "Integrate fines at rest for good too (every state exact, slower)");
+  app->add_option("--trap-displacement", o->config.trapping.displacement_over_D, "... in units of D")->check(positive_finite())->default_val(0.01);
+  app->add_flag("--exact", o->config.exact, "Integrate fines at rest for good too (every state exact, slower)");
   app->add_flag("--no-limit-force", o->no_limit_force, "Allow attractive normal forces (LIGGGHTS's default)");
   app->add_flag("--no-plot", o->no_plot, "No PNG figures (no matplotlib run)");
   app->add_flag("--no-vtk", o->no_vtk, "No .vtp files");
-  add_long_run_options(app, o->threads, o->resume, o->json, o->quiet);
+  add_long_run_options(app, o->config.threads, o->resume, o->json, o->quiet);
   return {app, [o] { return run(*o); }};
 }
 

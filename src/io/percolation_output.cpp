@@ -279,6 +279,29 @@ void write_percolation_outputs(const std::filesystem::path& dir, const percolati
   write_file_atomically(dir / "summary.json", percolation_summary_json(c, r, options.out_label, 2) + "\n");
 }
 
+void write_percolation_stopped(const std::filesystem::path& dir, const percolation::PercolationRun& run, bool vtk) {
+  write_percolation_checkpoint(dir, run);
+  const PercolationResult r = run.result();
+  for (const auto& s : r.snapshots) write_percolation_snapshot(dir, r, s, vtk);
+}
+
+std::string percolation_summary_text(const PercolationResult& r, std::string_view bed_label, std::string_view out_label) {
+  const auto& last = r.series.back();
+  const auto& dist = r.depth;
+  return fmt::format("poresift percolate {}: {} fines (R = {:.4g}) through {} bed spheres, t = {:.4g} s ({} steps) in {:.3g} s, "
+                     "{:.3g} fine-steps/s\n",
+                     bed_label, r.n_fines, r.R, r.bed_spheres, r.time_s, r.steps, r.wall_time_s,
+                     static_cast<double>(r.fine_steps) / r.wall_time_s) +
+         fmt::format("  trapped {:.4f}  passed {:.4f}  mean depth {:.4g} D  slow (< 1 mm/s in the bed) {:.4f}\n",
+                     last.trapped_fraction, last.passed_fraction, last.mean_depth_over_D,
+                     static_cast<double>(last.slow) / static_cast<double>(r.n_fines)) +
+         fmt::format("  depth distribution: normal mu {:.4g} sigma {:.4g} (KS {:.3f}), log-normal mu {:.4g} sigma {:.4g} "
+                     "(KS {:.3f}): {}\n",
+                     dist.normal.mu, dist.normal.sigma, dist.normal.ks, dist.log_normal.mu, dist.log_normal.sigma,
+                     dist.log_normal.ks, dist.preferred) +
+         fmt::format("  wrote {}/\n", out_label);
+}
+
 void write_percolation_checkpoint(const std::filesystem::path& dir, const percolation::PercolationRun& run) {
   const percolation::PercolationCheckpoint c = run.checkpoint();
   std::string bin;

@@ -77,6 +77,16 @@ void check_bed(const bed::Bed& bed) {
         bed::periodic_axes_name(bed.box.periodic)));
 }
 
+std::vector<Fine> fines_from_bed(const bed::Bed& bed) {
+  std::vector<Fine> fines(bed.size());
+  for (std::size_t i = 0; i < bed.size(); ++i) {
+    fines[i].position_m = bed.position[i];
+    fines[i].radius_m = bed.radius[i];
+    if (!bed.velocity.empty()) fines[i].velocity_m_s = bed.velocity[i];
+  }
+  return fines;
+}
+
 std::vector<double> snapshot_times(const PercolationConfig& config) {
   std::vector<double> t = config.snapshot_times_s;
   if (t.empty()) {

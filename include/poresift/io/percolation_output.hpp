@@ -35,6 +35,16 @@ void write_percolation_outputs(const std::filesystem::path& dir, const percolati
 void write_percolation_snapshot(const std::filesystem::path& dir, const percolation::PercolationResult& result,
                                 const percolation::PercolationSnapshot& snapshot, bool vtk);
 
+// What a stopped run leaves beside its checkpoint (write_percolation_checkpoint): the snapshots it
+// has taken so far (write_percolation_snapshot each).
+void write_percolation_stopped(const std::filesystem::path& dir, const percolation::PercolationRun& run, bool vtk);
+
+// The lines `poresift percolate` prints at the end (each ending in "\n"): fines, bed, time and
+// speed; the last sample's trapped and passed fractions; the depth distribution's fits; where the
+// files went. bed_label, out_label: the bed file and the output folder as the user named them.
+std::string percolation_summary_text(const percolation::PercolationResult& result, std::string_view bed_label,
+                                     std::string_view out_label);
+
 // summary.json's object; indent < 0: on one line.
 std::string percolation_summary_json(const percolation::PercolationConfig& config,
                                      const percolation::PercolationResult& result, std::string_view out_label,

@@ -134,6 +134,10 @@ class PercolationRun {
 // Throws std::invalid_argument saying what is wrong; PercolationRun's constructor calls it.
 void check_bed(const bed::Bed& bed);
 
+// Fines given as a bed (a LIGGGHTS insertion dump, say): its centres, radii and, when it has them,
+// velocities, in the bed's order; what PercolationConfig::fines takes.
+std::vector<Fine> fines_from_bed(const bed::Bed& bed);
+
 // The snapshot times of a config: its list (or the default), time_s added, sorted, duplicates
 // (within 1e-12 s) removed. Throws std::invalid_argument for a time outside (0, time_s].
 std::vector<double> snapshot_times(const PercolationConfig& config);
