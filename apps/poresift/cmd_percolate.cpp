@@ -113,11 +113,6 @@ percolation::PercolationConfig make_config(const PercolateOptions& o, const bed:
   return c;
 }
 
-void run_snapshot_plots(const std::filesystem::path& dir, const percolation::PercolationResult& r) {
-  for (const auto& s : r.snapshots)
-    run_plot_script("percolation.py", {"snapshot", dir.string(), io::time_tag(s.time_s), fmt::format("{:g}", r.R)});
-}
-
 int run(PercolateOptions& o) {
   bed::Bed bed = read_bed_file(o.bed, o, "--bed");
   if (o.reference_diameter > 0.0) bed.reference_diameter_m = o.reference_diameter;
@@ -147,14 +142,12 @@ int run(PercolateOptions& o) {
   }
   io::write_percolation_outputs(dir, run, {!o.no_vtk, o.out});
   if (!o.no_plot) {
-    run_snapshot_plots(dir, r);
+    for (const auto& s : r.snapshots)
+      run_plot_script("percolation.py", {"snapshot", dir.string(), io::time_tag(s.time_s), fmt::format("{:g}", r.R)});
     run_plot_script("percolation.py", {"timeseries", dir.string()});
   }
-  if (o.json) {
-    std::cout << io::percolation_summary_json(run.config(), r, o.out, -1) << '\n';
-    return 0;
-  }
-  std::cout << io::percolation_summary_text(r, o.bed, o.out);
+  if (o.json) std::cout << io::percolation_summary_json(run.config(), r, o.out, -1) << '\n';
+  else std::cout << io::percolation_summary_text(r, o.bed, o.out);
   return 0;
 }
 

@@ -488,6 +488,8 @@ SceneConfig read_scene_toml(const std::filesystem::path& path) {
 }
 
 dem::Simulation build_simulation(const SceneConfig& scene) {
+  if (!scene.blocks.empty())
+    throw std::logic_error("io::build_simulation: the scene's particle blocks are not placed (packing::place_particles)");
   try {
     return dem::Simulation(scene.particles, scene.materials, scene.walls, scene.box, scene.config);
   } catch (const std::invalid_argument& e) {

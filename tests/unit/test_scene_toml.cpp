@@ -193,6 +193,7 @@ TEST(SceneToml, BlockThatDoesNotFitNamesFileAndLine) {
     EXPECT_EQ(std::string(p.what()), "scene.toml:35: " + p.message);
   }
   EXPECT_THROW(packing::SceneRun{read}, packing::PlacementError);
+  EXPECT_THROW((void)io::build_simulation(read), std::logic_error);  // io places nothing
 }
 
 struct Refusal {

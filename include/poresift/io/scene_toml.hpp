@@ -107,9 +107,9 @@ packing::SceneConfig read_scene_toml(const std::filesystem::path& path);
 // The same from text in memory; `source` names it in messages and anchors relative bed paths.
 packing::SceneConfig parse_scene_toml(std::string_view text, const std::filesystem::path& source);
 
-// The simulation of a scene whose blocks are placed (packing::place_particles). Problems only the
-// engine can see (the time-step guard, a box too small for the cutoff) are rethrown as InputError
-// naming the scene file.
+// The simulation of a scene whose blocks are placed (packing::place_particles; std::logic_error
+// otherwise). Problems only the engine can see (the time-step guard, a box too small for the
+// cutoff) are rethrown as InputError naming the scene file.
 dem::Simulation build_simulation(const packing::SceneConfig& scene);
 
 // The scene's particles as a bed (id = index + 1, type = group index + 1, velocities included),
