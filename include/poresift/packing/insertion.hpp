@@ -2,7 +2,8 @@
 // Placing spheres of one radius in a region of a box: on a simple cubic lattice, or at uniformly
 // random non-overlapping positions (LIGGGHTS' insert/pack with all_in yes, overlapcheck yes). What
 // the `poresift dem` scene's [[particles.lattice]] and [[particles.random]] blocks ask for
-// (io/scene_toml.hpp parses them into these structs); the generators only place centres, the
+// (io/scene_toml.hpp reads them into these structs, inside packing/scene_particles.hpp's blocks,
+// whose place_scene_particles calls the generators); the generators only place centres, the
 // caller adds masses, materials and velocities.
 //
 // Both draw from the caller's generator in a fixed order (three draws per site or per attempt, x,
