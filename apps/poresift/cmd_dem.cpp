@@ -59,19 +59,13 @@ int run(DemOptions& o) {
   std::optional<packing::SceneRun> run_storage;
   try {
     run_storage.emplace(make_config(o));
+  } catch (const packing::PlacementError& e) {  // a block that does not fit, at its line
+    throw UsageError(io::InputError(e.file, e.line, e.message).what());
   } catch (const std::invalid_argument& e) {  // what only the engine sees (the time-step guard, ...)
     throw UsageError(io::InputError(o.scene, 0, e.what()).what());
   }
   packing::SceneRun& run = *run_storage;
-  if (!o.resume.empty()) {
-    try {
-      run.restore(io::read_scene_checkpoint(o.resume, run));
-    } catch (const io::InputError& e) {
-      throw UsageError(fmt::format("--resume: {}", e.what()));
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(fmt::format("--resume: {}", e.what()));
-    }
-  }
+  resume_run(o.resume, [&](const std::string& path) { run.restore(io::read_scene_checkpoint(path, run)); });
   if (o.out.empty()) o.out = std::filesystem::path(o.scene).stem().string() + "-out";
   const std::filesystem::path dir = prepare_output_directory(o.out);
 
