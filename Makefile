@@ -4,7 +4,7 @@ BUILD := build/release
 PORESIFT := $(BUILD)/apps/poresift/poresift
 DEMO_OUT ?= demo
 
-.PHONY: deps build demo test bench clean
+.PHONY: deps build demo test bench install clean
 
 deps:
 	@scripts/install-deps.sh
@@ -28,6 +28,10 @@ bench: build
 	$(BUILD)/bench/bench_triad
 	$(BUILD)/bench/bench_throats --quick
 	$(BUILD)/bench/bench_dem_settle
+
+# The CLI, library, headers, CMake package and the Python package (into Debian's python3: PREFIX/lib/python3.X/dist-packages).
+install: build
+	cmake --install $(BUILD)
 
 clean:
 	rm -rf build

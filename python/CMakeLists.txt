@@ -78,3 +78,12 @@ if(PORESIFT_BUILD_TESTS)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_test.cmake)
   set_tests_properties(python.install PROPERTIES LABELS python TIMEOUT 300)
 endif()
+if(PORESIFT_BUILD_TESTS)
+  # The quick-start notebook, executed (docs/examples/quickstart.ipynb; the executed copy stays in the build).
+  add_test(NAME python.notebook
+           COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_notebook.py
+                   ${PROJECT_SOURCE_DIR}/docs/examples/quickstart.ipynb ${CMAKE_CURRENT_BINARY_DIR}/quickstart.executed.ipynb
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(python.notebook PROPERTIES ENVIRONMENT "${_poresift_py_env}"
+                       LABELS python TIMEOUT 600)
+endif()

@@ -14,6 +14,7 @@
 
 #include "poresift/io/input_error.hpp"
 #include "poresift/run/control.hpp"
+#include "poresift/run/enum_names.hpp"
 
 namespace poresift::cli {
 
@@ -38,16 +39,12 @@ CLI::Validator finite_in(double lo, double hi, bool lo_open, bool hi_open);
 CLI::Validator positive_finite();
 CLI::Validator nonnegative_finite();
 
-// The value of `named` whose name `value` is; UsageError "OPTION: 'VALUE'; allowed: a, b, c" otherwise.
-template <class T>
-T named_choice(const std::string& option, const std::string& value,
-               std::initializer_list<std::pair<const char*, T>> named) {
-  std::string allowed;
-  for (const auto& [name, v] : named) {
-    if (value == name) return v;
-    allowed += (allowed.empty() ? "" : ", ") + std::string(name);
-  }
-  throw UsageError(option + ": '" + value + "'; allowed: " + allowed);
+// The value named `value` in an enum's name table (the library's: run/enum_names.hpp); UsageError
+// "OPTION: 'VALUE'; allowed: a, b, c" otherwise.
+template <class E, std::size_t N>
+E named_choice(const std::string& option, const std::string& value, const std::array<run::NamedValue<E>, N>& table) {
+  if (const auto v = run::parse_name(table, value)) return *v;
+  throw UsageError(option + ": '" + value + "'; allowed: " + run::allowed_names(table));
 }
 
 // --periodic: the axes named ("xy", "xyz", "none"); a UsageError saying what is allowed otherwise.

@@ -69,15 +69,9 @@ bed::Bed read_bed_file(const std::string& path, const PercolateOptions& o, const
 // The options mapped onto the library's config (percolation/run.hpp); what CLI11 cannot check alone
 // is checked here, with the option's name in the message.
 percolation::PercolationConfig make_config(const PercolateOptions& o, const bed::Bed& bed) {
-  using percolation::FineSizes;
-  using percolation::FloorMode;
-  const auto floor = named_choice<FloorMode>("--floor", o.floor,
-                                             {{"remove", FloorMode::remove}, {"reenter", FloorMode::reenter}, {"wall", FloorMode::wall}});
-  const auto scheme = named_choice<contact::TangentialScheme>(
-      "--scheme", o.scheme, {{"synchronized", contact::TangentialScheme::synchronized}, {"standard", contact::TangentialScheme::standard}});
-  const auto sizes = named_choice<FineSizes>("--fine-distribution", o.distribution,
-                                             {{"monodisperse", FineSizes::monodisperse}, {"uniform", FineSizes::uniform},
-                                              {"normal", FineSizes::normal}, {"log_normal", FineSizes::log_normal}});
+  const auto floor = named_choice("--floor", o.floor, percolation::kFloorModeNames);
+  const auto scheme = named_choice("--scheme", o.scheme, contact::kTangentialSchemeNames);
+  const auto sizes = named_choice("--fine-distribution", o.distribution, percolation::kFineSizesNames);
   if (o.distribution != "monodisperse" && !(o.config.size_width > 0.0))
     throw UsageError("--fine-width must be > 0 with a --fine-distribution other than monodisperse");
   if (o.fines_from.empty() && o.R_opt->count() == 0) throw UsageError("--R is required (or --fines-from FILE)");

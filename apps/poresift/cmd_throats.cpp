@@ -81,8 +81,7 @@ int run(const ThroatsOptions& o) {
   if (!std::filesystem::exists(o.bed_path)) throw UsageError(fmt::format("BED: no such file '{}'", o.bed_path));
 
   study::ThroatStudyOptions options;
-  options.analysis.tessellation = o.tessellation == "delaunay" ? throats::Tessellation::delaunay
-                                                               : throats::Tessellation::weighted_delaunay;
+  options.analysis.tessellation = named_choice("--tessellation", o.tessellation, throats::kTessellationNames);
   options.analysis.exclude_bottom_D = o.exclude_bottom;
   options.analysis.exclude_top_D = o.exclude_top;
   options.analysis.contact_tolerance_D = o.contact_tolerance;

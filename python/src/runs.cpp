@@ -4,6 +4,7 @@
 // Ctrl-C -> a stop at the end of a step), checkpoints and restores through io, and hands its result
 // out as numpy arrays; its files are io's writers'. The flows (resume, checkpoint on interrupt,
 // write the outputs) are python/poresift/__init__.py's, as they are the CLI's in apps/.
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -216,6 +217,22 @@ void bind_percolation(py::module_& m) {
           },
           py::arg("out_label") = "")
       .def("result", [](const percolation::PercolationRun& r) { return percolation_result(r.result()); });
+  // bench/bench_python_overhead.py: the run built and run from C++ alone, timed in C++.
+  m.def("_cpp_percolation_wall", [](const bed::Bed& b, double R, std::size_t fines, double time, std::uint64_t seed, int threads) {
+    py::gil_scoped_release no_gil;
+    const auto t0 = std::chrono::steady_clock::now();
+    percolation::PercolationConfig c;
+    c.R = R;
+    c.n_fines = fines;
+    c.time_s = time;
+    c.seed = seed;
+    c.threads = threads;
+    percolation::PercolationRun run(b, c);
+    run.run();
+    const percolation::PercolationResult r = run.result();
+    (void)r;  // the result, as the Python call makes it
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
   m.attr("FINE_STATUS") = py::make_tuple("moving", "frozen", "passed", "resting");
 }
 

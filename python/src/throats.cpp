@@ -1,6 +1,7 @@
 // The throat study of a bed (study::ThroatStudyRun): its throats as numpy columns, named and
 // ordered as throats.csv's (io/throats_csv.hpp), its summary as `poresift throats --json` prints it
 // (io::throat_study_summary_json), P_p(R) at any R, and its files (io::write_throat_study_outputs).
+#include <chrono>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -77,6 +78,15 @@ study::ThroatStudyRun& finished(study::ThroatStudyRun& run) {
 }  // namespace
 
 void bind_throats(py::module_& m) {
+  // bench/bench_python_overhead.py: the same study called from C++ alone (no arrays, no Python),
+  // timed in C++, against which the Python call's overhead is measured.
+  m.def("_cpp_throat_study_wall", [](const bed::Bed& b) {
+    py::gil_scoped_release no_gil;
+    const auto t0 = std::chrono::steady_clock::now();
+    study::ThroatStudyRun run(b, {});
+    run.run();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
   m.attr("CONFIGURATIONS") = names_of(std::array{throats::Configuration::LLL, throats::Configuration::SLL,
                                                  throats::Configuration::SSL, throats::Configuration::SSS});
   m.attr("CONSTRICTION_KINDS") =
