@@ -24,6 +24,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from collections.abc import Iterator, Mapping
 from typing import Any, Dict, Optional, Sequence, Union
 
 import numpy as np
@@ -116,29 +117,51 @@ def _plot(script: str, *args: str) -> None:
     subprocess.run([sys.executable, str(_DATA / "plots" / script), *args], check=True)
 
 
+class _Columns(Mapping):
+    """throats.csv's columns as arrays, each built (in C++) the first time it is read. The
+    categorical columns come from the library as codes and are named here in one numpy step."""
+
+    _NAMES = {"configuration": "CONFIGURATIONS", "status": "THROAT_STATUS", "kind": "CONSTRICTION_KINDS"}
+
+    def __init__(self, run: ThroatStudyRun) -> None:
+        self._run = run
+        self._made: Dict[str, np.ndarray] = {}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name not in self._made:
+            if name not in ThroatStudyRun.column_names:
+                raise KeyError(name)
+            a = self._run.column(name)
+            if name in self._NAMES:
+                a = np.asarray(getattr(_poresift, self._NAMES[name]))[a]
+            self._made[name] = a
+        return self._made[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(ThroatStudyRun.column_names)
+
+    def __len__(self) -> int:
+        return len(ThroatStudyRun.column_names)
+
+
 class Throats:
     """The pore throats of a bed (`poresift throats`): `columns` (numpy arrays named and ordered as
     throats.csv's columns), `summary` (the dict `poresift throats --json` prints), P_p(R)."""
-
-    _CATEGORIES = {"configuration": "CONFIGURATIONS", "status": "THROAT_STATUS", "kind": "CONSTRICTION_KINDS"}
 
     def __init__(self, run: ThroatStudyRun, R: Sequence[float], bed_label: str) -> None:
         self.run = run
         self._R = list(R)
         self._label = bed_label
-        self._columns: Optional[Dict[str, np.ndarray]] = None
+        self._columns: Optional[_Columns] = None
 
     @property
-    def columns(self) -> Dict[str, np.ndarray]:
-        """One array per column of throats.csv: sphere_id_1..3, configuration (LLL/SLL/SSL/SSS),
-        status (open/sealed), kind (apollonius/edge/clipped), in_contact (bool), radius_m,
-        R_throat (D / d_p; inf when closed), center_x, center_y, center_z [m]."""
+    def columns(self) -> "_Columns":
+        """One array per column of throats.csv, made when first read: sphere_id_1..3,
+        configuration (LLL/SLL/SSL/SSS), status (open/sealed), kind (apollonius/edge/clipped),
+        in_contact (bool), radius_m, R_throat (D / d_p; inf when closed), center_x, center_y,
+        center_z [m]. A mapping in the file's column order; dict(t.columns) makes them all."""
         if self._columns is None:
-            c = self.run.columns()
-            for name, names in self._CATEGORIES.items():
-                c[name] = np.asarray(getattr(_poresift, names))[c[name]]
-            c["in_contact"] = c["in_contact"].astype(bool)
-            self._columns = c
+            self._columns = _Columns(self.run)
         return self._columns
 
     @property
@@ -171,7 +194,7 @@ class Throats:
         """The throats as a pandas DataFrame (needs pandas: Debian's python3-pandas)."""
         import pandas as pd  # optional dependency
 
-        return pd.DataFrame(self.columns)
+        return pd.DataFrame(dict(self.columns))
 
     def write(self, out: PathLike, plot: bool = False) -> Path:
         """Writes the files `poresift throats --out` writes (throats.csv, summary.json, ...)."""

@@ -22,43 +22,46 @@ py::tuple names_of(const std::array<E, N>& values) {
   return py::tuple(names);
 }
 
-py::dict throat_columns(const study::ThroatStudyRun& run) {
-  const throats::ThroatAnalysis& a = run.result().analysis;
-  const bed::Bed& b = run.bed();
-  const std::size_t n = a.throats.size();
-  std::vector<std::int64_t> id1(n), id2(n), id3(n);
-  std::vector<std::uint8_t> configuration(n), status(n), kind(n), in_contact(n);
-  std::vector<double> radius(n), size_ratio(n), cx(n), cy(n), cz(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const throats::Throat& t = a.throats[k];
-    id1[k] = b.id[t.sphere[0]];
-    id2[k] = b.id[t.sphere[1]];
-    id3[k] = b.id[t.sphere[2]];
-    configuration[k] = static_cast<std::uint8_t>(t.configuration);
-    status[k] = static_cast<std::uint8_t>(t.status);
-    kind[k] = static_cast<std::uint8_t>(t.kind);
-    in_contact[k] = t.in_contact ? 1 : 0;
-    radius[k] = t.radius_m;
-    size_ratio[k] = throats::size_ratio(t, a.reference_diameter_m);
-    cx[k] = t.center.x;
-    cy[k] = t.center.y;
-    cz[k] = t.center.z;
-  }
-  py::dict c;
-  c["sphere_id_1"] = to_numpy(std::move(id1));
-  c["sphere_id_2"] = to_numpy(std::move(id2));
-  c["sphere_id_3"] = to_numpy(std::move(id3));
-  c["configuration"] = to_numpy(std::move(configuration));
-  c["status"] = to_numpy(std::move(status));
-  c["kind"] = to_numpy(std::move(kind));
-  c["in_contact"] = to_numpy(std::move(in_contact));
-  c["radius_m"] = to_numpy(std::move(radius));
-  c["R_throat"] = to_numpy(std::move(size_ratio));
-  c["center_x"] = to_numpy(std::move(cx));
-  c["center_y"] = to_numpy(std::move(cy));
-  c["center_z"] = to_numpy(std::move(cz));
-  return c;
+// throats.csv's columns in its order, each filled from the study's throats in one pass over them,
+// straight into the numpy array that Python will own (no intermediate vector). Built one at a time,
+// when asked for: a user who reads two columns of 10^5 throats does not pay for twelve.
+template <class T, class F>
+py::array column_of(const std::vector<throats::Throat>& ts, F&& f) {
+  py::array_t<T> a(static_cast<py::ssize_t>(ts.size()));
+  T* out = a.mutable_data();
+  for (std::size_t k = 0; k < ts.size(); ++k) out[k] = static_cast<T>(f(ts[k]));
+  return a;
 }
+
+using ColumnMaker = py::array (*)(const study::ThroatStudyRun&);
+template <std::size_t I>
+py::array sphere_id(const study::ThroatStudyRun& r) {
+  const auto& id = r.bed().id;
+  return column_of<std::int64_t>(r.result().analysis.throats, [&](const throats::Throat& t) { return id[t.sphere[I]]; });
+}
+#define PORESIFT_COLUMN(T, EXPR) \
+  [](const study::ThroatStudyRun& r) { \
+    const double D = r.result().analysis.reference_diameter_m; \
+    (void)D; \
+    return column_of<T>(r.result().analysis.throats, [D](const throats::Throat& t) { return EXPR; }); \
+  }
+// Written out by hand (a macro for the lambdas' common frame) because pybind11 has no view of a
+// vector of structs as columns; the names and order are io/throats_csv.hpp's.
+const std::array<std::pair<const char*, ColumnMaker>, 12> kThroatColumns{{
+    {"sphere_id_1", &sphere_id<0>},
+    {"sphere_id_2", &sphere_id<1>},
+    {"sphere_id_3", &sphere_id<2>},
+    {"configuration", PORESIFT_COLUMN(std::uint8_t, static_cast<std::uint8_t>(t.configuration))},
+    {"status", PORESIFT_COLUMN(std::uint8_t, static_cast<std::uint8_t>(t.status))},
+    {"kind", PORESIFT_COLUMN(std::uint8_t, static_cast<std::uint8_t>(t.kind))},
+    {"in_contact", PORESIFT_COLUMN(bool, t.in_contact)},
+    {"radius_m", PORESIFT_COLUMN(double, t.radius_m)},
+    {"R_throat", PORESIFT_COLUMN(double, throats::size_ratio(t, D))},
+    {"center_x", PORESIFT_COLUMN(double, t.center.x)},
+    {"center_y", PORESIFT_COLUMN(double, t.center.y)},
+    {"center_z", PORESIFT_COLUMN(double, t.center.z)},
+}};
+#undef PORESIFT_COLUMN
 
 py::dict table_dict(const study::Table& t) {
   py::dict d;
@@ -122,7 +125,18 @@ void bind_throats(py::module_& m) {
           py::arg("progress") = py::none())
       .def_property_readonly("finished", &study::ThroatStudyRun::finished)
       .def_property_readonly("bed", [](const study::ThroatStudyRun& r) { return r.bed(); })
-      .def("columns", [](study::ThroatStudyRun& r) { return throat_columns(finished(r)); })
+      .def_property_readonly_static("column_names",
+                                    [](py::object) {
+                                      py::list names;
+                                      for (const auto& [name, make] : kThroatColumns) names.append(name);
+                                      return py::tuple(names);
+                                    })
+      .def("column",
+           [](study::ThroatStudyRun& r, const std::string& name) {
+             for (const auto& [n, make] : kThroatColumns)
+               if (name == n) return make(finished(r));
+             raise_input_error("column: '" + name + "' is not a column of throats.csv");
+           })
       .def(
           "summary_json",
           [](study::ThroatStudyRun& r, std::vector<double> report_R, std::string bed_label) {
