@@ -95,3 +95,36 @@ def test_resume_from_another_config_is_refused(lattice_bed_path, tmp_path):
     other["seed"] = 4
     with pytest.raises(poresift.InputError, match="resume: "):
         poresift.percolate(**other, resume=e.value.path, progress=False)
+
+
+def test_the_gil_is_free_while_a_run_runs(lattice_bed_path):
+    """Another Python thread goes on while a run runs (the GIL is released but for the 50 ms polls)."""
+    import threading
+    import time
+
+    # This thread's spin rate alone, to compare with its rate while the run runs.
+    spins, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < 0.1:
+        spins += 1
+    alone = spins / (time.perf_counter() - t0)
+
+    done = threading.Event()
+    result = {}
+
+    def work():
+        result["run"] = poresift.percolate(**run_kwargs(lattice_bed_path), progress=False)
+        done.set()
+
+    thread = threading.Thread(target=work)
+    spins = 0
+    start = time.perf_counter()
+    thread.start()
+    while not done.is_set():
+        spins += 1  # pure Python: runs only while this thread holds the GIL
+        time.perf_counter()
+    elapsed = time.perf_counter() - start
+    thread.join()
+    assert result["run"].n_fines == 200
+    # Held for the run, the GIL would leave this thread a few milliseconds of the run's time.
+    assert elapsed > 0.05
+    assert spins / elapsed > 0.2 * alone, (spins / elapsed, alone)
