@@ -4,6 +4,7 @@ the build (argv[2]), never over the source.
 
     /usr/bin/python3 python/tests/run_notebook.py docs/examples/quickstart.ipynb build/quickstart.ipynb
 """
+import os
 import sys
 
 import nbformat
@@ -11,6 +12,8 @@ from nbclient import NotebookClient
 
 
 def main(source, executed):
+    # ipykernel's debugger otherwise writes a warning about frozen modules into the first cell's output.
+    os.environ.setdefault("PYDEVD_DISABLE_FILE_VALIDATION", "1")
     nb = nbformat.read(source, as_version=4)
     NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": "."}}).execute()
     nbformat.write(nb, executed)
