@@ -38,6 +38,7 @@ target_compile_definitions(test_unit PRIVATE PORESIFT_TEST_DATA_DIR="${CMAKE_CUR
 poresift_test_tier(property
   property/test_cell_list.cpp
   property/test_dem_conservation.cpp
+  property/test_dem_isa.cpp
   property/test_triad_invariants.cpp
   property/test_triad_reference.cpp
   property/test_facet_constriction.cpp

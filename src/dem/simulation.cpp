@@ -91,6 +91,11 @@ void Simulation::Impl::validate_and_prepare() {
       !problem.empty())
     refuse(problem);
   if (!(config_.blowup_energy_factor > 1.0)) refuse("blowup_energy_factor must be > 1");
+  try {
+    isa_ = simd::resolve(config_.isa);
+  } catch (const std::invalid_argument& e) {
+    refuse(e.what());
+  }
   for (int a = 0; a < 3; ++a) {
     if (box_.periodic[static_cast<std::size_t>(a)] && !(box_.length(a) > 0.0 && std::isfinite(box_.length(a))))
       refuse("periodic axis " + std::to_string(a) + " has non-positive length");
@@ -681,15 +686,13 @@ struct ContactBatch {
 
 // One law per batch (a system of one material, the usual case, never splits a batch), and the
 // tangential scheme, the Coulomb limit and rolling fixed at compile time: the loop body is then
-// straight-line code.
+// straight-line code. An always-inline body: simd::Variants makes one function of it per
+// instruction set (AVX-512 with 512-bit vectors, AVX2, the baseline), each flattened so that the
+// whole law is inlined into the loop; none uses FMA (this file is built with -ffp-contract=off,
+// and neither target enables it), so all give the scalar law's bits.
 template <class Law, contact::TangentialScheme kScheme, contact::CoulombLimit kLimit, contact::RollingResistance kRolling>
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-// Wider vector units where the processor has them, chosen at load time. Neither clone may use
-// FMA (a different rounding): "avx2" and "avx512f" do not imply it.
-// flatten: the whole law must be inlined into the loop, or the call blocks vectorisation.
-__attribute__((target_clones("avx512f", "avx2", "default"), flatten))
-#endif
-void contact_batch(ContactBatch& b, std::size_t count, const typename Law::Pair& law, double dt_s) noexcept {
+[[gnu::always_inline]] inline void contact_batch_body(ContactBatch& b, std::size_t count, const typename Law::Pair& law,
+                                                      double dt_s) noexcept {
 #pragma GCC ivdep
   for (std::size_t c = 0; c < count; ++c) {
     Vec3 xi{b.hx[c], b.hy[c], b.hz[c]};
@@ -712,13 +715,32 @@ void contact_batch(ContactBatch& b, std::size_t count, const typename Law::Pair&
   }
 }
 
-template <class Law, contact::TangentialScheme kScheme, contact::CoulombLimit kLimit>
-void contact_batch(ContactBatch& b, std::size_t count, const typename Law::Pair& law, double dt_s) noexcept {
-  if (contact::rolling_of(contact::switches(law)) == contact::RollingResistance::on)
-    contact_batch<Law, kScheme, kLimit, contact::RollingResistance::on>(b, count, law, dt_s);
-  else
-    contact_batch<Law, kScheme, kLimit, contact::RollingResistance::off>(b, count, law, dt_s);
-}
+// The batch kernels of one law for one instruction set and tangential scheme, by Coulomb limit
+// and rolling resistance (each pair of materials has its own): picked once per force evaluation.
+template <class Law>
+struct BatchKernels {
+  using Kernel = void (*)(ContactBatch&, std::size_t, const typename Law::Pair&, double) noexcept;
+  Kernel kernel[2][2];  // [total_force][rolling on]
+  template <contact::TangentialScheme kScheme, contact::CoulombLimit kLimit, contact::RollingResistance kRolling>
+  static Kernel one(simd::Isa isa) noexcept {
+    return simd::Variants<&contact_batch_body<Law, kScheme, kLimit, kRolling>>::pick(isa);
+  }
+  template <contact::TangentialScheme kScheme>
+  static BatchKernels of(simd::Isa isa) noexcept {
+    using contact::CoulombLimit;
+    using R = contact::RollingResistance;
+    return {{{one<kScheme, CoulombLimit::spring_only, R::off>(isa), one<kScheme, CoulombLimit::spring_only, R::on>(isa)},
+             {one<kScheme, CoulombLimit::total_force, R::off>(isa), one<kScheme, CoulombLimit::total_force, R::on>(isa)}}};
+  }
+  static BatchKernels of(simd::Isa isa, contact::TangentialScheme scheme) noexcept {
+    return scheme == contact::TangentialScheme::synchronized ? of<contact::TangentialScheme::synchronized>(isa)
+                                                             : of<contact::TangentialScheme::standard>(isa);
+  }
+  Kernel operator()(const typename Law::Pair& law) const noexcept {
+    return kernel[law.coulomb_limit == contact::CoulombLimit::total_force]
+                 [contact::rolling_of(contact::switches(law)) == contact::RollingResistance::on];
+  }
+};
 
 }  // namespace
 
@@ -738,6 +760,7 @@ void Simulation::Impl::pair_forces(const std::vector<typename Law::Pair>& table,
   const std::size_t nm = material_count_;
   const MinimumImage image = image_;
   const contact::TangentialScheme scheme = config_.scheme;
+  const BatchKernels<Law> kernels = BatchKernels<Law>::of(isa_, scheme);
 
   // This thread's rows (prepare_split ran for this team: step() and team_phases see to it).
   const auto me = static_cast<std::size_t>(omp_get_thread_num());
@@ -774,10 +797,7 @@ void Simulation::Impl::pair_forces(const std::vector<typename Law::Pair>& table,
   std::size_t count = 0;
   std::size_t batch_law = 0;
   const auto flush = [&] {
-    using contact::CoulombLimit;
-    using contact::TangentialScheme;
     const typename Law::Pair& law = laws[batch_law];
-    const bool spring_only = law.coulomb_limit == CoulombLimit::spring_only;
     if (!law.limit_force) {
       // Attractive normal forces allowed (LIGGGHTS's default, a validation option): the same law
       // one contact at a time.
@@ -795,17 +815,7 @@ void Simulation::Impl::pair_forces(const std::vector<typename Law::Pair>& table,
       count = 0;
       return;
     }
-    if (scheme == TangentialScheme::synchronized) {
-      if (spring_only)
-        contact_batch<Law, TangentialScheme::synchronized, CoulombLimit::spring_only>(batch, count, law, history_dt_s);
-      else
-        contact_batch<Law, TangentialScheme::synchronized, CoulombLimit::total_force>(batch, count, law, history_dt_s);
-    } else {
-      if (spring_only)
-        contact_batch<Law, TangentialScheme::standard, CoulombLimit::spring_only>(batch, count, law, history_dt_s);
-      else
-        contact_batch<Law, TangentialScheme::standard, CoulombLimit::total_force>(batch, count, law, history_dt_s);
-    }
+    kernels(law)(batch, count, law, history_dt_s);
     for (std::size_t c = 0; c < count; ++c)
       deposit(batch.pair[c], {batch.hx[c], batch.hy[c], batch.hz[c]}, {batch.fx[c], batch.fy[c], batch.fz[c]},
               {batch.tix[c], batch.tiy[c], batch.tiz[c]}, {batch.tjx[c], batch.tjy[c], batch.tjz[c]});
@@ -911,12 +921,9 @@ void Simulation::Impl::finish_particles(const std::vector<typename Law::Pair>& t
         }
         continue;
       }
-      const contact::SphereState sp{x[p], v_half[p], w_half[p], r[p], mass[p]};
-      const contact::ContactGeometry geo = contact::sphere_wall_geometry(sp, planes[wi]);
-      contact::update_tangential_history(wall_hist[slot], geo.tangential_velocity_m_s, history_dt_s,
-                                         geo.velocity_normal, geo.normal, scheme);
-      const contact::ContactForces c =
-          contact::force_in_contact<Law>(laws[mat[p] * nm + walls[wi].material], geo, wall_hist[slot]);
+      const contact::ContactForces c = contact::wall_contact<Law>(
+          laws[mat[p] * nm + walls[wi].material], {x[p], v_half[p], w_half[p], r[p], mass[p]}, planes[wi], scheme,
+          history_dt_s, wall_hist[slot]);
       wall_f[slot] = c.force_on_i_n;
       wall_touching[slot] = 1;
       f += c.force_on_i_n;

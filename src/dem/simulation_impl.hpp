@@ -129,6 +129,7 @@ class Simulation::Impl {
   int threads() const noexcept;
 
   SimulationConfig config_;
+  simd::Isa isa_ = simd::Isa::baseline;  // config_.isa resolved (validate_and_prepare)
   bed::Box box_;
   Particles particles_;
   std::vector<contact::Material> materials_;

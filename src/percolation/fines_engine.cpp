@@ -120,36 +120,22 @@ constexpr std::size_t soa_stride(std::size_t n) noexcept {
 // The free fines of a block, structure of arrays (one entry per free fine, in any order).
 enum Free : std::size_t { X, Y, Z, VX, VY, VZ, AX, AY, AZ, DUE, kFreeArrays };
 
+// The box's periodic axes x and y: the wrap of a position (bed::wrap_coordinate, the DEM's) and the
+// minimum image (dem::MinimumImage, the DEM's; z is bounded, never shifted).
 struct Periodic {
-  double lo_x, lo_y, hi_x, hi_y, len_x, len_y, half_x, half_y;
-  // dem::MinimumImage on the two periodic axes (z is bounded: the DEM's test there never shifts).
-  Vec3 image(Vec3 d) const noexcept {
-    if (d.x > half_x) d.x -= len_x; else if (d.x < -half_x) d.x += len_x;
-    if (d.y > half_y) d.y -= len_y; else if (d.y < -half_y) d.y += len_y;
-    return d;
-  }
-  // The wrap of a position into the box on the two periodic axes (bed::wrap_coordinate, the
-  // DEM's).
+  double lo_x, lo_y, hi_x, hi_y;
+  dem::MinimumImage image;
   void wrap(Vec3& x) const noexcept {
-    bed::wrap_coordinate(x.x, lo_x, len_x);
-    bed::wrap_coordinate(x.y, lo_y, len_y);
+    bed::wrap_coordinate(x.x, lo_x, image.length(0));
+    bed::wrap_coordinate(x.y, lo_y, image.length(1));
   }
 };
 
-// Each kernel is an always-inline body and one wrapper per instruction set, chosen once at run
-// time (Kernels below): AVX-512 with 512-bit vectors (GCC's avx512f clones use 256-bit ones,
-// half the throughput for the contact law), AVX2, and the x86-64 baseline. Every variant does
-// the same IEEE operations in the same order (no FMA: -ffp-contract=off for this file), so all
-// give the same bits.
-#define PORESIFT_BODY [[gnu::always_inline]] inline
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-#define PORESIFT_HAVE_ISA_VARIANTS 1
-#define PORESIFT_AVX512 __attribute__((target("avx512f,prefer-vector-width=512"), flatten))
-#define PORESIFT_AVX2 __attribute__((target("avx2"), flatten))
-#else
-#define PORESIFT_HAVE_ISA_VARIANTS 0
-#endif
-#define PORESIFT_BASE __attribute__((flatten))
+// Each kernel is an always-inline body; simd::Variants makes one function of it per instruction
+// set (AVX-512 with 512-bit vectors, AVX2, the x86-64 baseline), and the engine picks the table of
+// one set once, at construction (Kernels below). Every variant does the same IEEE operations in
+// the same order (no FMA: this file is built with -ffp-contract=off, and neither target enables
+// FMA), so all give the same bits.
 
 // Fines in free flight, a whole step: the DEM's arithmetic with the force fixed at m g and the
 // torque at zero. Each half kick adds the constant a = (m g) c, the product the DEM forms every
@@ -160,7 +146,7 @@ struct Periodic {
 // can touch it, and it cannot leave the box, before) the second half kick is left to the general
 // path, which wraps it, tests it and computes its force (which may no longer be m g).
 template <bool kVertical>
-PORESIFT_BODY void free_body(double* __restrict h, std::size_t cap, std::size_t begin, std::size_t end, double dt,
+[[gnu::always_inline]] inline void free_body(double* __restrict h, std::size_t cap, std::size_t begin, std::size_t end, double dt,
                              double step) noexcept {
   double* __restrict x = h + X * cap;
   double* __restrict y = h + Y * cap;
@@ -213,7 +199,7 @@ struct Batch {
 // The law's parameters are copied into a local first: read through the reference, GCC cannot
 // prove them loop-invariant against the stores and does not vectorise at all.
 template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
-PORESIFT_BODY void law_body(Batch& batch, std::size_t count, const typename Law::Pair& law_in,
+[[gnu::always_inline]] inline void law_body(Batch& batch, std::size_t count, const typename Law::Pair& law_in,
                             double dt_s) noexcept {
   const typename Law::Pair law = law_in;
   double* __restrict dx = batch.a(Batch::DX);
@@ -305,12 +291,8 @@ struct ContactSet {
 
 // Whether bed::wrap_coordinate_once would not be bed::wrap_coordinate for c: a move of more
 // than a box length (or NaN).
-PORESIFT_BODY bool beyond_one_wrap(double c, double lo, double hi, double len) noexcept {
+[[gnu::always_inline]] inline bool beyond_one_wrap(double c, double lo, double hi, double len) noexcept {
   return !((c - len < hi) & (c + len >= lo));  // & rather than &&: no branch, so it vectorises
-}
-
-PORESIFT_BODY double image_select(double d, double half, double len) noexcept {
-  return d > half ? d - len : (d < -half ? d + len : d);
 }
 
 // The first half of a step of the set: the first half kick, the drift with the wrap, whether
@@ -319,8 +301,9 @@ PORESIFT_BODY double image_select(double d, double half, double len) noexcept {
 // contact, lane by lane. (Both passes name every array as a __restrict local, as law_body does:
 // GCC vectorises them only when it can see that the arrays do not alias, which restrict on the
 // members of a struct of pointers would not tell it.)
-PORESIFT_BODY void set_drift_body(ContactSet& cs, double dt, const Periodic& pb) noexcept {
-  const Periodic pr = pb;
+[[gnu::always_inline]] inline void set_drift_body(ContactSet& cs, double dt, const Periodic& pb) noexcept {
+  const double lo_x = pb.lo_x, hi_x = pb.hi_x, len_x = pb.image.length(0), half_x = pb.image.half(0);
+  const double lo_y = pb.lo_y, hi_y = pb.hi_y, len_y = pb.image.length(1), half_y = pb.image.half(1);
   const std::size_t n = cs.padded(cs.size());
   double* __restrict x = cs.a(ContactSet::X);
   double* __restrict y = cs.a(ContactSet::Y);
@@ -359,14 +342,14 @@ PORESIFT_BODY void set_drift_body(ContactSet& cs, double dt, const Periodic& pb)
     const double nz = z[p] + nvz * dt;
     still[p] = (nx == x[p]) & (ny == y[p]) & (nz == z[p]) ? 1.0 : 0.0;
     // A move of more than a box length is left unwrapped for bed::wrap_coordinate on the general path.
-    const bool wild = beyond_one_wrap(nx, pr.lo_x, pr.hi_x, pr.len_x) | beyond_one_wrap(ny, pr.lo_y, pr.hi_y, pr.len_y);
-    nx = wild ? nx : bed::wrap_coordinate_once(nx, pr.lo_x, pr.hi_x, pr.len_x);
-    ny = wild ? ny : bed::wrap_coordinate_once(ny, pr.lo_y, pr.hi_y, pr.len_y);
+    const bool wild = beyond_one_wrap(nx, lo_x, hi_x, len_x) | beyond_one_wrap(ny, lo_y, hi_y, len_y);
+    nx = wild ? nx : bed::wrap_coordinate_once(nx, lo_x, hi_x, len_x);
+    ny = wild ? ny : bed::wrap_coordinate_once(ny, lo_y, hi_y, len_y);
     x[p] = nx;
     y[p] = ny;
     z[p] = nz;
-    const double ex = image_select(nx - cx[p], pr.half_x, pr.len_x);
-    const double ey = image_select(ny - cy[p], pr.half_y, pr.len_y);
+    const double ex = dem::MinimumImage::nearest(nx - cx[p], half_x, len_x);
+    const double ey = dem::MinimumImage::nearest(ny - cy[p], half_y, len_y);
     const double ez = nz - cz[p];
     look[p] = wild ? 2.0 : (ex * ex + ey * ey + ez * ez > clr[p] * clr[p] ? 1.0 : 0.0);
   }
@@ -377,10 +360,11 @@ PORESIFT_BODY void set_drift_body(ContactSet& cs, double dt, const Periodic& pb)
 // half kick, |v|^2 and the count of steps without a change of position. A slot whose sphere no
 // longer touches adds nothing and keeps its history; SEP counts them (the caller lets them go).
 template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
-PORESIFT_BODY void set_forces_body(ContactSet& cs, const typename Law::Pair& law_in, double dt_s,
-                                   const Periodic& pb) noexcept {
+[[gnu::always_inline]] inline void set_forces_body(ContactSet& cs, const typename Law::Pair& law_in, double dt_s,
+                                                   const Periodic& pb) noexcept {
   const typename Law::Pair law = law_in;
-  const Periodic pr = pb;
+  const double len_x = pb.image.length(0), half_x = pb.image.half(0);
+  const double len_y = pb.image.length(1), half_y = pb.image.half(1);
   const std::size_t n = cs.padded(cs.size());
   const double* __restrict x = cs.a(ContactSet::X);
   const double* __restrict y = cs.a(ContactSet::Y);
@@ -432,8 +416,8 @@ PORESIFT_BODY void set_forces_body(ContactSet& cs, const typename Law::Pair& law
     double* __restrict hz = cs.sa(k, ContactSet::HZ);
 #pragma GCC ivdep
     for (std::size_t p = 0; p < nk; ++p) {
-      const double bx = image_select(x[p] - px[p], pr.half_x, pr.len_x);
-      const double by = image_select(y[p] - py[p], pr.half_y, pr.len_y);
+      const double bx = dem::MinimumImage::nearest(x[p] - px[p], half_x, len_x);
+      const double by = dem::MinimumImage::nearest(y[p] - py[p], half_y, len_y);
       const double bz = z[p] - pz[p];
       const double r_sum = ri[p] + rf[p];
       const bool touching = bx * bx + by * by + bz * bz < r_sum * r_sum;
@@ -469,7 +453,7 @@ PORESIFT_BODY void set_forces_body(ContactSet& cs, const typename Law::Pair& law
   }
 }
 
-// The wrappers of one instruction set, and the table of their addresses.
+// The kernels of one instruction set, and the table of their addresses.
 struct Kernels {
   void (*free_vertical)(double*, std::size_t, std::size_t, std::size_t, double, double) noexcept;
   void (*free_general)(double*, std::size_t, std::size_t, std::size_t, double, double) noexcept;
@@ -478,78 +462,46 @@ struct Kernels {
   void (*law)(Batch&, std::size_t, const void*, double) noexcept;
   void (*set_drift)(ContactSet&, double, const Periodic&) noexcept;
   void (*set_forces)(ContactSet&, const void*, double, const Periodic&) noexcept;
-  contact::ContactForces (*floor_force)(const void*, const contact::ContactGeometry&, Vec3&) noexcept;
+  // The floor contact (the rare path, one fine at a time): contact::wall_contact of the law.
+  contact::ContactForces (*floor)(const void*, const contact::SphereState&, const contact::PlaneWall&,
+                                  TangentialScheme, double, Vec3&) noexcept;
 };
 
-// The floor contact (the rare path, one fine at a time): contact::force_in_contact of the law.
-template <class Law>
-contact::ContactForces floor_force(const void* law, const contact::ContactGeometry& g, Vec3& xi_m) noexcept {
-  return contact::force_in_contact<Law>(*static_cast<const typename Law::Pair*>(law), g, xi_m);
+// The law's kernels with the pair as an address (the table's signature).
+template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
+[[gnu::always_inline]] inline void law_entry(Batch& b, std::size_t count, const void* law, double dt) noexcept {
+  law_body<Law, kScheme, kLimit, kLimitForce, kRolling>(b, count, *static_cast<const typename Law::Pair*>(law), dt);
 }
-
-#define PORESIFT_KERNEL_SET(ATTR, SUFFIX)                                                                          \
-  template <bool kVertical>                                                                                        \
-  ATTR void free_##SUFFIX(double* h, std::size_t cap, std::size_t begin, std::size_t end, double dt,               \
-                          double step) noexcept {                                                                  \
-    free_body<kVertical>(h, cap, begin, end, dt, step);                                                            \
-  }                                                                                                                \
-  template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce,                           \
-            contact::RollingResistance kRolling>                                                                   \
-  ATTR void law_##SUFFIX(Batch& b, std::size_t count, const void* law, double dt) noexcept {                       \
-    law_body<Law, kScheme, kLimit, kLimitForce, kRolling>(b, count, *static_cast<const typename Law::Pair*>(law),   \
-                                                          dt);                                                     \
-  }                                                                                                                \
-  ATTR void set_drift_##SUFFIX(ContactSet& cs, double dt, const Periodic& pr) noexcept { set_drift_body(cs, dt, pr); } \
-  template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce,                           \
-            contact::RollingResistance kRolling>                                                                   \
-  ATTR void set_forces_##SUFFIX(ContactSet& cs, const void* law, double dt, const Periodic& pr) noexcept {         \
-    set_forces_body<Law, kScheme, kLimit, kLimitForce, kRolling>(cs, *static_cast<const typename Law::Pair*>(law), \
-                                                                 dt, pr);                                          \
-  }                                                                                                                \
-  template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce,                           \
-            contact::RollingResistance kRolling>                                                                   \
-  Kernels kernels_##SUFFIX() noexcept {                                                                            \
-    return {&free_##SUFFIX<true>,                                                                                  \
-            &free_##SUFFIX<false>,                                                                                 \
-            &law_##SUFFIX<Law, kScheme, kLimit, kLimitForce, kRolling>,                                            \
-            &set_drift_##SUFFIX,                                                                                   \
-            &set_forces_##SUFFIX<Law, kScheme, kLimit, kLimitForce, kRolling>,                                     \
-            &floor_force<Law>};                                                                                    \
-  }
-
-PORESIFT_KERNEL_SET(PORESIFT_BASE, base)
-#if PORESIFT_HAVE_ISA_VARIANTS
-PORESIFT_KERNEL_SET(PORESIFT_AVX2, avx2)
-PORESIFT_KERNEL_SET(PORESIFT_AVX512, avx512)
-#endif
-
-Vectorization best_vectorization() noexcept {
-#if PORESIFT_HAVE_ISA_VARIANTS
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f")) return Vectorization::avx512;
-  if (__builtin_cpu_supports("avx2")) return Vectorization::avx2;
-#endif
-  return Vectorization::baseline;
+template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
+[[gnu::always_inline]] inline void set_forces_entry(ContactSet& cs, const void* law, double dt,
+                                                    const Periodic& pr) noexcept {
+  set_forces_body<Law, kScheme, kLimit, kLimitForce, kRolling>(cs, *static_cast<const typename Law::Pair*>(law), dt, pr);
+}
+template <class Law>
+contact::ContactForces floor_contact(const void* law, const contact::SphereState& sphere, const contact::PlaneWall& wall,
+                                     TangentialScheme scheme, double dt_s, Vec3& xi_m) noexcept {
+  return contact::wall_contact<Law>(*static_cast<const typename Law::Pair*>(law), sphere, wall, scheme, dt_s, xi_m);
 }
 
 template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
-Kernels pick_kernels(Vectorization v) noexcept {
-#if PORESIFT_HAVE_ISA_VARIANTS
-  if (v == Vectorization::avx512) return kernels_avx512<Law, kScheme, kLimit, kLimitForce, kRolling>();
-  if (v == Vectorization::avx2) return kernels_avx2<Law, kScheme, kLimit, kLimitForce, kRolling>();
-#endif
-  (void)v;
-  return kernels_base<Law, kScheme, kLimit, kLimitForce, kRolling>();
+Kernels pick_kernels(simd::Isa isa) noexcept {
+  using simd::Variants;
+  return {Variants<&free_body<true>>::pick(isa),
+          Variants<&free_body<false>>::pick(isa),
+          Variants<&law_entry<Law, kScheme, kLimit, kLimitForce, kRolling>>::pick(isa),
+          Variants<&set_drift_body>::pick(isa),
+          Variants<&set_forces_entry<Law, kScheme, kLimit, kLimitForce, kRolling>>::pick(isa),
+          &floor_contact<Law>};
 }
 template <class Law, TangentialScheme kScheme, CoulombLimit kLimit>
-Kernels pick_kernels(Vectorization v, bool limit_force, contact::RollingResistance rolling) noexcept {
+Kernels pick_kernels(simd::Isa v, bool limit_force, contact::RollingResistance rolling) noexcept {
   using R = contact::RollingResistance;
   if (rolling == R::on)
     return limit_force ? pick_kernels<Law, kScheme, kLimit, true, R::on>(v) : pick_kernels<Law, kScheme, kLimit, false, R::on>(v);
   return limit_force ? pick_kernels<Law, kScheme, kLimit, true, R::off>(v) : pick_kernels<Law, kScheme, kLimit, false, R::off>(v);
 }
 template <class Law>
-Kernels pick_kernels(Vectorization v, TangentialScheme scheme, CoulombLimit limit, bool limit_force,
+Kernels pick_kernels(simd::Isa v, TangentialScheme scheme, CoulombLimit limit, bool limit_force,
                      contact::RollingResistance rolling) noexcept {
   using S = TangentialScheme;
   using L = CoulombLimit;
@@ -668,15 +620,18 @@ FinesEngine::Impl::Impl(const bed::Bed& bed, const EngineConfig& cfg, double max
   floor_z = std::isnan(config.floor_z_m) ? bed.box.lo.z : config.floor_z_m;
   config.floor_z_m = floor_z;
   const bed::Box& box = index.box();
-  periodic = {box.lo.x, box.lo.y, box.lo.x + box.length(0), box.lo.y + box.length(1), box.length(0), box.length(1),
-              0.5 * box.length(0), 0.5 * box.length(1)};
+  bed::Box xy = box;
+  xy.periodic[2] = false;  // z is bounded by the floor: never shifted
+  periodic = {box.lo.x, box.lo.y, box.lo.x + box.length(0), box.lo.y + box.length(1), dem::MinimumImage(xy)};
   // dem::plane_of(fixed_wall(2, true, floor_z)).
   floor_plane.point_m = Vec3{0.0, 0.0, floor_z};
   floor_plane.normal = Vec3{0.0, 0.0, 1.0};
   floor_plane.velocity_m_s = Vec3{};
-  if (config.vectorization == Vectorization::automatic) config.vectorization = best_vectorization();
-  if (config.vectorization > best_vectorization())
-    throw std::invalid_argument("percolation::FinesEngine: this processor lacks the requested vector instructions");
+  try {
+    config.vectorization = simd::resolve(config.vectorization);
+  } catch (const std::invalid_argument& e) {
+    refuse(e.what());
+  }
   std::visit(
       [&](const auto& q) {
         using Law = contact::law_of<std::decay_t<decltype(q)>>;
@@ -1314,11 +1269,8 @@ void FinesEngine::Impl::evaluate(Block& b, Scratch& s, EngineCounters& c, std::s
       t += Vec3{btx[q], bty[q], btz[q]};
     }
     if (w.event == 1) {
-      const contact::SphereState sp{d.x, d.v, d.w, r.radius, r.mass};
-      const contact::ContactGeometry geo = contact::sphere_wall_geometry(sp, floor_plane);
-      contact::update_tangential_history(d.floor_xi, geo.tangential_velocity_m_s, history_dt, geo.velocity_normal,
-                                         geo.normal, config.scheme);
-      const contact::ContactForces cf = kernels.floor_force(floor_law(), geo, d.floor_xi);
+      const contact::ContactForces cf = kernels.floor(floor_law(), {d.x, d.v, d.w, r.radius, r.mass}, floor_plane,
+                                                      config.scheme, history_dt, d.floor_xi);
       f += cf.force_on_i_n;
       t += cf.torque_on_i_n_m;
       ++c.floor_evaluations;
@@ -1704,8 +1656,12 @@ double contact_law_seconds_per_evaluation(const EngineConfig& config, double bed
                                           std::size_t batch, std::size_t repetitions) {
   if (batch == 0 || repetitions == 0) refuse("contact_law_seconds_per_evaluation: batch and repetitions must be > 0");
   if (!(bed_radius_m > 0.0) || !(fine_radius_m > 0.0)) refuse("contact_law_seconds_per_evaluation: radii must be > 0");
-  Vectorization v = config.vectorization == Vectorization::automatic ? best_vectorization() : config.vectorization;
-  if (v > best_vectorization()) refuse("this processor lacks the requested vector instructions");
+  simd::Isa v = simd::Isa::baseline;
+  try {
+    v = simd::resolve(config.vectorization);
+  } catch (const std::invalid_argument& e) {
+    refuse(e.what());
+  }
   contact::PairTables table;
   const Kernels k = std::visit(
       [&](const auto& q) {

@@ -16,6 +16,7 @@ import sys
 # Lowest first: a folder may include its own headers and those of folders listed before it.
 LAYERS = [
     "run",          # the shape every run shares: progress, stop token, outcome (includes nothing)
+    "simd",         # the vector-instruction dispatch of the engines' kernels (includes nothing)
     "geometry",     # Vec3, triads, throats' closed forms
     "contact",      # contact laws as pure functions; thresholds under a pair force
     "bed",          # the data model: Bed, Box, size distributions, cell list, contacts, statistics

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <stdexcept>
+#include <string>
+#include <variant>
 #include <vector>
 
 #include "poresift/bed/cell_list.hpp"
@@ -158,6 +161,13 @@ TEST(PercolationEngine, IndependentOfThreadsBlocksAndVectorWidth) {
   EXPECT_EQ(run(2, 7, percolation::Vectorization::baseline), reference);
   EXPECT_EQ(run(1, 128, percolation::Vectorization::automatic), reference);
   EXPECT_EQ(run(2, 32, percolation::Vectorization::automatic), reference);
+  // Each instruction set by name (simd/isa.hpp), where the processor has it; refused where not.
+  for (const auto v : {percolation::Vectorization::avx2, percolation::Vectorization::avx512}) {
+    if (simd::supported(v))
+      EXPECT_EQ(run(2, 16, v), reference) << simd::isa_name(v);
+    else
+      EXPECT_THROW(run(1, 16, v), std::invalid_argument) << simd::isa_name(v);
+  }
 }
 
 TEST(PercolationEngine, SavedStateContinuesBitForBit) {

@@ -129,6 +129,19 @@ template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitF
   return spring_dashpot_force<kLimit, kLimitForce, kRolling>(Law::coefficients(law, g), sw, g, xi_m);
 }
 
+// The pipeline of one touching sphere-wall contact, the one every engine runs (dem's walls, the
+// fines engine's floor): the geometry (sphere_wall_geometry), the tangential history
+// (update_tangential_history with the engine's scheme; for a flat wall both schemes coincide) and
+// the force (force_in_contact of the law). The caller has found the sphere touching the wall
+// (its centre closer to the plane than its radius); xi is the contact's history, in and out.
+template <ContactLaw Law>
+inline ContactForces wall_contact(const typename Law::Pair& law, const SphereState& sphere, const PlaneWall& wall,
+                                  TangentialScheme scheme, double dt_s, Vec3& xi_m) noexcept {
+  const ContactGeometry g = sphere_wall_geometry(sphere, wall);
+  update_tangential_history(xi_m, g.tangential_velocity_m_s, dt_s, g.velocity_normal, g.normal, scheme);
+  return force_in_contact<Law>(law, g, xi_m);
+}
+
 // The registry's machinery (contact/laws.hpp lists the laws).
 template <ContactLaw... Laws>
 struct LawList {

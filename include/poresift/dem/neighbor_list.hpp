@@ -54,17 +54,24 @@ namespace poresift::dem {
 
 // The minimum-image difference in a box for differences already within one box length on each
 // periodic axis (both points wrapped into the box, or moved less than half a box since): one
-// conditional shift per axis, as bed::CellList does it. Bounded axes are left alone.
+// conditional shift per axis, as bed::CellList does it. Bounded axes are left alone. The one
+// minimum image of the engines: dem::Simulation's pairs and the fines engine's contacts (its
+// vectorised kernels apply nearest() to the axes' length() and half()).
 class MinimumImage {
  public:
   MinimumImage() = default;
   explicit MinimumImage(const bed::Box& box) noexcept;
   Vec3 operator()(Vec3 d) const noexcept {
-    if (d.x > half_[0]) d.x -= length_[0]; else if (d.x < -half_[0]) d.x += length_[0];
-    if (d.y > half_[1]) d.y -= length_[1]; else if (d.y < -half_[1]) d.y += length_[1];
-    if (d.z > half_[2]) d.z -= length_[2]; else if (d.z < -half_[2]) d.z += length_[2];
-    return d;
+    return {nearest(d.x, half_[0], length_[0]), nearest(d.y, half_[1], length_[1]), nearest(d.z, half_[2], length_[2])};
   }
+  // One axis: d shifted by the box length when it is more than half of one away (a ?: on doubles,
+  // a blend in a vectorised loop).
+  static double nearest(double d, double half, double length) noexcept {
+    return d > half ? d - length : (d < -half ? d + length : d);
+  }
+  // The box length of an axis (0 if bounded) and half of it (+inf if bounded: never shifted).
+  double length(int axis) const noexcept { return length_[static_cast<std::size_t>(axis)]; }
+  double half(int axis) const noexcept { return half_[static_cast<std::size_t>(axis)]; }
 
  private:
   // Bounded axes: half = +inf, so that no shift ever happens.

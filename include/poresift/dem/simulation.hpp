@@ -53,6 +53,7 @@
 #include "poresift/dem/timestep.hpp"
 #include "poresift/dem/walls.hpp"
 #include "poresift/geometry/vec3.hpp"
+#include "poresift/simd/isa.hpp"
 
 namespace poresift::dem {
 
@@ -80,6 +81,10 @@ struct SimulationConfig {
   // with at least this many moving particles.
   std::size_t spatial_sort_period_steps = 1000;
   std::size_t spatial_sort_min_particles = 512;
+  // Which vector instructions the contact batch runs with (simd/isa.hpp; picked once, at
+  // construction). Every choice gives the same bits; automatic takes the widest the processor
+  // has, and one it lacks is refused.
+  simd::Isa isa = simd::Isa::automatic;
 };
 
 struct KineticEnergy {

@@ -65,6 +65,7 @@
 #include "poresift/contact/tangential_history.hpp"
 #include "poresift/geometry/vec3.hpp"
 #include "poresift/percolation/bed_index.hpp"
+#include "poresift/simd/isa.hpp"
 
 namespace poresift::percolation {
 
@@ -100,9 +101,10 @@ struct ReleaseLayer {
   std::uint64_t seed = 1;
 };
 
-// Which vector instructions the engine's kernels use (x86-64 with GCC; elsewhere the baseline).
-// Every choice gives the same bits; automatic takes the widest the processor has.
-enum class Vectorization { automatic = 0, baseline = 1, avx2 = 2, avx512 = 3 };
+// Which vector instructions the engine's kernels use (simd/isa.hpp: x86-64 with GCC; elsewhere
+// the baseline). Every choice gives the same bits; automatic takes the widest the processor has,
+// and one it lacks is refused. The same choice as dem::SimulationConfig::isa.
+using Vectorization = simd::Isa;
 
 struct EngineConfig {
   double dt_s = 5e-6;
