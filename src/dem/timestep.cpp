@@ -87,6 +87,14 @@ TimeStepReport estimate(const Particles& particles, std::span<const contact::Mat
   return r;
 }
 
+// The law's basis and the name of its contact time (none on the Rayleigh basis).
+template <class Law>
+void set_basis(TimeStepReport& r) noexcept {
+  r.basis = Law::time_step_basis;
+  r.contact_time_name = Law::contact_time_name;
+  if (r.basis == contact::TimeStepBasis::rayleigh) r.contact_time_s = 0.0;
+}
+
 }  // namespace
 
 TimeStepReport estimate_time_step(const Particles& particles, std::span<const contact::Material> materials,
@@ -108,10 +116,21 @@ TimeStepReport estimate_time_step(const Particles& particles, std::span<const co
                                     [&](std::size_t a, std::size_t b, double m_eff, double r_eff) {
                                       return Law::contact_time_s(table.pairs[a * m + b], m_eff, r_eff);
                                     });
-        r.basis = Law::time_step_basis;
-        r.contact_time_name = Law::contact_time_name;
-        if (r.basis == contact::TimeStepBasis::rayleigh) r.contact_time_s = 0.0;
+        set_basis<Law>(r);
         return r;
+      },
+      laws);
+}
+
+void apply_law_basis(TimeStepReport& report, const contact::PairTables& laws, std::span<const LawContact> contacts) {
+  std::visit(
+      [&](const auto& table) {
+        using Law = typename std::decay_t<decltype(table)>::law;
+        report.contact_time_s = std::numeric_limits<double>::infinity();
+        for (const LawContact& c : contacts)
+          report.contact_time_s = std::min(
+              report.contact_time_s, Law::contact_time_s(table.pairs[c.pair], c.effective_mass_kg, c.effective_radius_m));
+        set_basis<Law>(report);
       },
       laws);
 }

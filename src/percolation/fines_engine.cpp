@@ -1461,12 +1461,30 @@ FinesEngine::FinesEngine(const bed::Bed& bed, std::vector<Fine> fines, const Eng
     t.hertz_time_01m_s_s = dem::hertz_contact_time(m_min, r_star, e_star, 0.1);
     t.steps_per_contact_1m_s = t.hertz_time_1m_s_s / m.config.dt_s;
     t.steps_per_contact_01m_s = t.hertz_time_01m_s_s / m.config.dt_s;
-    if (std::isfinite(m.config.max_rayleigh_fraction) && t.rayleigh_fraction > m.config.max_rayleigh_fraction) {
+    // What the guard takes its fraction of, as the law says (dem/timestep.hpp, as dem::Simulation's
+    // guard): the Rayleigh time above, or the law's contact time of the smallest fine on the
+    // smallest bed sphere (pair 0; the bed is frozen, so m* is the fine's mass) and on the floor
+    // (pair 1, r* = r).
+    dem::TimeStepReport basis;
+    basis.rayleigh_time_s = t.rayleigh_time_s;
+    const double m_star = contact::effective_mass(std::numeric_limits<double>::infinity(), m_min);
+    const dem::LawContact contacts[] = {{0, m_star, r_star}, {1, m_star, r_min}};
+    dem::apply_law_basis(basis, m.laws, contacts);
+    t.basis = basis.basis;
+    t.contact_time_s = basis.contact_time_s;
+    t.contact_time_name = basis.contact_time_name;
+    const double fraction = m.config.max_rayleigh_fraction;
+    const bool rayleigh = t.basis == contact::TimeStepBasis::rayleigh;
+    const double basis_time = rayleigh ? t.rayleigh_time_s : t.contact_time_s;
+    t.basis_fraction = m.config.dt_s / basis_time;
+    t.largest_safe_dt_s = dem::largest_safe_time_step(basis, fraction);
+    if (std::isfinite(fraction) && t.basis_fraction > fraction) {
       std::ostringstream s;
       s.precision(4);
-      s << "time step " << m.config.dt_s << " s is " << t.rayleigh_fraction << " of the smallest fine's Rayleigh time "
-        << t.rayleigh_time_s << " s; the fines engine allows up to " << m.config.max_rayleigh_fraction
-        << " (largest safe value " << m.config.max_rayleigh_fraction * t.rayleigh_time_s << " s)";
+      s << "time step " << m.config.dt_s << " s is " << t.basis_fraction << " of the smallest "
+        << (rayleigh ? std::string("fine's Rayleigh time") : std::string(t.contact_time_name) + " of a fine")
+        << " " << basis_time << " s; the fines engine allows up to " << fraction << " (largest safe value "
+        << t.largest_safe_dt_s << " s)";
       refuse(s.str());
     }
   }

@@ -13,6 +13,7 @@
 
 #include "poresift/bed/cell_list.hpp"
 #include "poresift/dem/particles.hpp"
+#include "poresift/dem/timestep.hpp"
 #include "poresift/io/bed_file.hpp"
 #include "poresift/percolation/bed_index.hpp"
 #include "poresift/percolation/fines_engine.hpp"
@@ -201,6 +202,55 @@ TEST(PercolationEngine, TimeStepGuard) {
   percolation::FinesEngine e(c.bed, c.fines, cfg);
   EXPECT_NEAR(e.time_step_report().rayleigh_fraction, 0.3547, 1e-3);
   EXPECT_GT(e.time_step_report().steps_per_contact_1m_s, 5.0);
+}
+
+// A spring law's guard is its contact time (contact::ContactLaw::time_step_basis), not the Rayleigh
+// time, as in dem::Simulation: above max_rayleigh_fraction of it the engine refuses, naming it.
+TEST(PercolationEngine, TimeStepGuardAsksTheLaw) {
+  const SmallCase c = small_case(10, 7.0);
+  const double r = c.fines[0].radius_m;
+  const double m = dem::sphere_mass(r, percolation::EngineConfig{}.fine_material.density_kg_m3);
+  const double k_n = 1e4;
+  const double t_c = dem::linear_contact_time(m, k_n);  // 2.2e-5 s: the bound is 0.5 t_c = 1.1e-5 s
+  const contact::LawParameters laws[] = {contact::LinearLaw::Parameters{k_n},
+                                         contact::HookeViscousLaw::Parameters{k_n, 0.01}};
+  for (const contact::LawParameters& law : laws) {
+    const std::string name(std::visit([](const auto& q) { return contact::law_of<std::decay_t<decltype(q)>>::name; }, law));
+    const std::string contact_time(
+        std::visit([](const auto& q) { return contact::law_of<std::decay_t<decltype(q)>>::contact_time_name; }, law));
+    percolation::EngineConfig cfg = config();
+    cfg.law = law;
+    cfg.dt_s = 1.2 * 0.5 * t_c;
+    try {
+      percolation::FinesEngine e(c.bed, c.fines, cfg);
+      FAIL() << name << ": dt = " << cfg.dt_s << " s was accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(contact_time), std::string::npos) << what;
+      EXPECT_EQ(what.find("Rayleigh"), std::string::npos) << what;
+      EXPECT_NE(what.find("largest safe value"), std::string::npos) << what;
+    }
+    // Below the bound it runs, though dt is then 0.65 of the fines' Rayleigh time (which the
+    // Rayleigh basis would refuse above 0.5).
+    cfg.dt_s = 0.85 * 0.5 * t_c;
+    percolation::FinesEngine e(c.bed, c.fines, cfg);
+    const percolation::TimeStepReport& t = e.time_step_report();
+    EXPECT_EQ(t.basis, contact::TimeStepBasis::contact_time) << name;
+    EXPECT_DOUBLE_EQ(t.contact_time_s, t_c) << name;
+    EXPECT_EQ(t.contact_time_name, contact_time) << name;
+    EXPECT_DOUBLE_EQ(t.largest_safe_dt_s, 0.5 * t_c) << name;
+    EXPECT_NEAR(t.basis_fraction, 0.425, 1e-12) << name;
+    EXPECT_GT(t.rayleigh_fraction, 0.5) << name;
+    e.run(200);
+    EXPECT_EQ(e.step_count(), 200u);
+  }
+  // Hertz-Mindlin's basis stays the Rayleigh time.
+  percolation::EngineConfig cfg = config();
+  cfg.dt_s = 5e-6;
+  percolation::FinesEngine e(c.bed, c.fines, cfg);
+  EXPECT_EQ(e.time_step_report().basis, contact::TimeStepBasis::rayleigh);
+  EXPECT_EQ(e.time_step_report().basis_fraction, e.time_step_report().rayleigh_fraction);
+  EXPECT_EQ(e.time_step_report().largest_safe_dt_s, 0.5 * e.time_step_report().rayleigh_time_s);
 }
 
 TEST(PercolationEngine, FloorModes) {

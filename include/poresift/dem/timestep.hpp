@@ -64,6 +64,19 @@ TimeStepReport estimate_time_step(const Particles& particles, std::span<const co
                                   std::span<const Wall> walls, double impact_speed_m_s,
                                   const contact::PairTables& laws);
 
+// The law's part of a report, for contacts that are not those of a dem::Particles system (the fines
+// engine's: a fine on a bed sphere, a fine on the floor): sets report.basis and
+// report.contact_time_name from the law of `laws`, and report.contact_time_s to the smallest
+// Law::contact_time_s(laws' pairs[c.pair], c.effective_mass_kg, c.effective_radius_m) over the
+// contacts (0 on the Rayleigh basis, as estimate_time_step). report.rayleigh_time_s is the
+// caller's.
+struct LawContact {
+  std::size_t pair = 0;  // index into the table's pairs
+  double effective_mass_kg = 0.0;
+  double effective_radius_m = 0.0;
+};
+void apply_law_basis(TimeStepReport& report, const contact::PairTables& laws, std::span<const LawContact> contacts);
+
 // The largest dt the guard accepts: max_fraction * (the report's basis: T_R or the law's t_c).
 double largest_safe_time_step(const TimeStepReport& report, double max_fraction) noexcept;
 

@@ -56,6 +56,7 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "poresift/bed/bed.hpp"
@@ -122,7 +123,9 @@ struct EngineConfig {
   FloorMode floor_mode = FloorMode::remove;
   double floor_z_m = std::numeric_limits<double>::quiet_NaN();  // NaN: the bed box's lo.z
   ReleaseLayer release;             // used by FloorMode::reenter
-  double max_rayleigh_fraction = 0.5;  // dt <= this x the smallest fine's Rayleigh time; +inf: off
+  // The time-step guard: dt <= this x the smallest fine's Rayleigh time, or x the law's contact
+  // time for a law whose basis is its contact time (TimeStepReport::basis); +inf: off.
+  double max_rayleigh_fraction = 0.5;
   // Engine (none of these changes a trajectory; they only move cost around). 0: the default.
   double skin_m = 0.0;       // BedIndex skin; default 0.2 D
   double cell_m = 0.0;       // BedIndex cell edge; default 0.3 D
@@ -179,6 +182,15 @@ struct TimeStepReport {
   double steps_per_contact_1m_s = 0.0;
   double hertz_time_01m_s_s = 0.0;        // at 0.1 m/s
   double steps_per_contact_01m_s = 0.0;
+  // What the guard takes EngineConfig::max_rayleigh_fraction of, as the law says
+  // (contact::ContactLaw::time_step_basis, as dem::Simulation's guard): the smallest fine's
+  // Rayleigh time (Hertz-Mindlin), or the smallest of the law's contact times (contact_time_s,
+  // named contact_time_name) of the smallest fine on the smallest bed sphere and on the floor.
+  contact::TimeStepBasis basis = contact::TimeStepBasis::rayleigh;
+  double contact_time_s = 0.0;            // 0 on the Rayleigh basis
+  std::string_view contact_time_name;
+  double basis_fraction = 0.0;            // dt / the basis's time (= rayleigh_fraction on the Rayleigh basis)
+  double largest_safe_dt_s = 0.0;         // max_rayleigh_fraction x the basis's time
 };
 
 class FinesEngine {
