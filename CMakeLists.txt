@@ -78,9 +78,10 @@ target_compile_options(poresift_core PRIVATE -fno-math-errno)
 # point exceptions are not observed (poresift never reads the FP status flags).
 # It does not use CGAL, so it also drops CGAL's -frounding-math, under which sqrt is not a pure
 # function and no loop that takes one is vectorised.
-# And it must not contract a*b + c into an FMA, which GCC does in the avx2/avx512f clones even in
-# ISO C++ mode: that would round differently from the default clone, and the same input would give
-# other bits on another processor (tests/unit: VectorisedContactBatchGivesTheScalarLawsBits).
+# And it must not contract a*b + c into an FMA, which GCC does even in ISO C++ mode wherever the
+# target has FMA: that would round differently from the baseline variant (simd/isa.hpp: one per
+# instruction set), and the same input would give other bits on another processor
+# (tests/unit: VectorisedContactBatchGivesTheScalarLawsBits; tests/property: DemIsa).
 set_source_files_properties(src/dem/simulation.cpp PROPERTIES COMPILE_OPTIONS
                             "-fno-trapping-math;-fno-rounding-math;-ffp-contract=off")
 # The fines engine (src/percolation/fines_engine.cpp) vectorises the same contact law, for the same reasons,

@@ -727,10 +727,10 @@ struct BatchKernels {
   }
   template <contact::TangentialScheme kScheme>
   static BatchKernels of(simd::Isa isa) noexcept {
-    using contact::CoulombLimit;
+    using L = contact::CoulombLimit;
     using R = contact::RollingResistance;
-    return {{{one<kScheme, CoulombLimit::spring_only, R::off>(isa), one<kScheme, CoulombLimit::spring_only, R::on>(isa)},
-             {one<kScheme, CoulombLimit::total_force, R::off>(isa), one<kScheme, CoulombLimit::total_force, R::on>(isa)}}};
+    return {{{one<kScheme, L::spring_only, R::off>(isa), one<kScheme, L::spring_only, R::on>(isa)},
+             {one<kScheme, L::total_force, R::off>(isa), one<kScheme, L::total_force, R::on>(isa)}}};
   }
   static BatchKernels of(simd::Isa isa, contact::TangentialScheme scheme) noexcept {
     return scheme == contact::TangentialScheme::synchronized ? of<contact::TangentialScheme::synchronized>(isa)

@@ -127,9 +127,10 @@ void apply_law_basis(TimeStepReport& report, const contact::PairTables& laws, st
       [&](const auto& table) {
         using Law = typename std::decay_t<decltype(table)>::law;
         report.contact_time_s = std::numeric_limits<double>::infinity();
-        for (const LawContact& c : contacts)
-          report.contact_time_s = std::min(
-              report.contact_time_s, Law::contact_time_s(table.pairs[c.pair], c.effective_mass_kg, c.effective_radius_m));
+        for (const LawContact& c : contacts) {
+          const double t = Law::contact_time_s(table.pairs[c.pair], c.effective_mass_kg, c.effective_radius_m);
+          report.contact_time_s = std::min(report.contact_time_s, t);
+        }
         set_basis<Law>(report);
       },
       laws);

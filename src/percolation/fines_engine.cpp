@@ -146,8 +146,8 @@ struct Periodic {
 // can touch it, and it cannot leave the box, before) the second half kick is left to the general
 // path, which wraps it, tests it and computes its force (which may no longer be m g).
 template <bool kVertical>
-[[gnu::always_inline]] inline void free_body(double* __restrict h, std::size_t cap, std::size_t begin, std::size_t end, double dt,
-                             double step) noexcept {
+[[gnu::always_inline]] inline void free_body(double* __restrict h, std::size_t cap, std::size_t begin, std::size_t end,
+                                             double dt, double step) noexcept {
   double* __restrict x = h + X * cap;
   double* __restrict y = h + Y * cap;
   double* __restrict z = h + Z * cap;
@@ -200,7 +200,7 @@ struct Batch {
 // prove them loop-invariant against the stores and does not vectorise at all.
 template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
 [[gnu::always_inline]] inline void law_body(Batch& batch, std::size_t count, const typename Law::Pair& law_in,
-                            double dt_s) noexcept {
+                                            double dt_s) noexcept {
   const typename Law::Pair law = law_in;
   double* __restrict dx = batch.a(Batch::DX);
   double* __restrict dy = batch.a(Batch::DY);
@@ -475,11 +475,13 @@ template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitF
 template <class Law, TangentialScheme kScheme, CoulombLimit kLimit, bool kLimitForce, contact::RollingResistance kRolling>
 [[gnu::always_inline]] inline void set_forces_entry(ContactSet& cs, const void* law, double dt,
                                                     const Periodic& pr) noexcept {
-  set_forces_body<Law, kScheme, kLimit, kLimitForce, kRolling>(cs, *static_cast<const typename Law::Pair*>(law), dt, pr);
+  const auto& pair = *static_cast<const typename Law::Pair*>(law);
+  set_forces_body<Law, kScheme, kLimit, kLimitForce, kRolling>(cs, pair, dt, pr);
 }
 template <class Law>
-contact::ContactForces floor_contact(const void* law, const contact::SphereState& sphere, const contact::PlaneWall& wall,
-                                     TangentialScheme scheme, double dt_s, Vec3& xi_m) noexcept {
+contact::ContactForces floor_contact(const void* law, const contact::SphereState& sphere,
+                                     const contact::PlaneWall& wall, TangentialScheme scheme, double dt_s,
+                                     Vec3& xi_m) noexcept {
   return contact::wall_contact<Law>(*static_cast<const typename Law::Pair*>(law), sphere, wall, scheme, dt_s, xi_m);
 }
 

@@ -264,7 +264,7 @@ TEST(DemSimulation, VectorisedContactBatchGivesTheScalarLawsBits) {
   // One step of a dense, moving, spinning cluster with tangential springs already loaded
   // (restore()), against the same step written out here with the scalar contact functions
   // (compiled for the baseline ISA, without FMA): forces, torques, velocities and springs must
-  // agree bit for bit. The engine runs the law vectorised (avx512f/avx2/default clones); a clone
+  // agree bit for bit. The engine runs the law vectorised (simd::Variants: avx512/avx2/baseline); a variant
   // that contracted a*b + c into an FMA, or reassociated, would fail this.
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

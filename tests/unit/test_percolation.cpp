@@ -215,9 +215,10 @@ TEST(PercolationEngine, TimeStepGuardAsksTheLaw) {
   const contact::LawParameters laws[] = {contact::LinearLaw::Parameters{k_n},
                                          contact::HookeViscousLaw::Parameters{k_n, 0.01}};
   for (const contact::LawParameters& law : laws) {
-    const std::string name(std::visit([](const auto& q) { return contact::law_of<std::decay_t<decltype(q)>>::name; }, law));
-    const std::string contact_time(
-        std::visit([](const auto& q) { return contact::law_of<std::decay_t<decltype(q)>>::contact_time_name; }, law));
+    const auto law_name = [](const auto& q) { return contact::law_of<std::decay_t<decltype(q)>>::name; };
+    const auto time_name = [](const auto& q) { return contact::law_of<std::decay_t<decltype(q)>>::contact_time_name; };
+    const std::string name(std::visit(law_name, law));
+    const std::string contact_time(std::visit(time_name, law));
     percolation::EngineConfig cfg = config();
     cfg.law = law;
     cfg.dt_s = 1.2 * 0.5 * t_c;

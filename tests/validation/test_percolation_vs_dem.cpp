@@ -238,7 +238,7 @@ TEST(PercolationVsDem, AtRestKeepsThePositions) {
 }
 
 // limit_force on (poresift's default). dem::Simulation runs these contacts through its vectorised
-// contact_batch (avx512f/avx2/default clones) and the fines engine through its own kernels; both
+// contact_batch (simd::Variants) and the fines engine through its own kernels; both
 // files are compiled with -ffp-contract=off (CMakeLists.txt), so neither contracts a*b + c into an
 // FMA, and every variant does the same IEEE operations in the same order: the trajectories are
 // equal, bit for bit, as in the tests above.

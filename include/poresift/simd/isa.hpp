@@ -68,8 +68,9 @@ inline Isa resolve(Isa isa) {
   const Isa best = best_isa();
   if (isa == Isa::automatic) return best;
   if (isa > best)
-    throw std::invalid_argument("this processor lacks the requested vector instructions (" + std::string(isa_name(isa)) +
-                                "; the widest here is " + std::string(isa_name(best)) + ")");
+    throw std::invalid_argument("this processor lacks the requested vector instructions (" +
+                                std::string(isa_name(isa)) + "; the widest here is " + std::string(isa_name(best)) +
+                                ")");
   return isa;
 }
 
