@@ -685,18 +685,19 @@ struct ContactBatch {
 };
 
 // One law per batch (a system of one material, the usual case, never splits a batch), and the
-// tangential scheme, the Coulomb limit and rolling fixed at compile time: the loop body is then
-// straight-line code. An always-inline body: simd::Variants makes one function of it per
+// tangential scheme, the Coulomb limit, limit_force and rolling fixed at compile time: the loop
+// body is then straight-line code. An always-inline body: simd::Variants makes one function of it per
 // instruction set (AVX-512 with 512-bit vectors, AVX2, the baseline), each flattened so that the
 // whole law is inlined into the loop; none uses FMA (this file is built with -ffp-contract=off,
 // and neither target enables it), so all give the scalar law's bits.
-template <class Law, contact::TangentialScheme kScheme, contact::CoulombLimit kLimit, contact::RollingResistance kRolling>
+template <class Law, contact::TangentialScheme kScheme, contact::CoulombLimit kLimit, bool kLimitForce,
+          contact::RollingResistance kRolling>
 [[gnu::always_inline]] inline void contact_batch_body(ContactBatch& b, std::size_t count, const typename Law::Pair& law,
                                                       double dt_s) noexcept {
 #pragma GCC ivdep
   for (std::size_t c = 0; c < count; ++c) {
     Vec3 xi{b.hx[c], b.hy[c], b.hz[c]};
-    contact::ContactForces f = contact::pair_contact<Law, kScheme, kLimit, true, kRolling>(
+    contact::ContactForces f = contact::pair_contact<Law, kScheme, kLimit, kLimitForce, kRolling>(
         law, contact::switches(law), {b.dx[c], b.dy[c], b.dz[c]}, {b.vx[c], b.vy[c], b.vz[c]},
         {b.wix[c], b.wiy[c], b.wiz[c]}, {b.wjx[c], b.wjy[c], b.wjz[c]}, b.ri[c], b.rj[c], dt_s, b.r_star[c], b.m_star[c],
         xi);
@@ -715,29 +716,39 @@ template <class Law, contact::TangentialScheme kScheme, contact::CoulombLimit kL
   }
 }
 
-// The batch kernels of one law for one instruction set and tangential scheme, by Coulomb limit
-// and rolling resistance (each pair of materials has its own): picked once per force evaluation.
+// The batch kernels of one law for one instruction set and tangential scheme, by limit_force,
+// Coulomb limit and rolling resistance (each pair of materials has its own): picked once per force
+// evaluation.
 template <class Law>
 struct BatchKernels {
   using Kernel = void (*)(ContactBatch&, std::size_t, const typename Law::Pair&, double) noexcept;
-  Kernel kernel[2][2];  // [total_force][rolling on]
-  template <contact::TangentialScheme kScheme, contact::CoulombLimit kLimit, contact::RollingResistance kRolling>
+  Kernel kernel[2][2][2];  // [limit_force][total_force][rolling on]
+  template <contact::TangentialScheme kScheme, bool kLimitForce, contact::CoulombLimit kLimit, contact::RollingResistance kRolling>
   static Kernel one(simd::Isa isa) noexcept {
-    return simd::Variants<&contact_batch_body<Law, kScheme, kLimit, kRolling>>::pick(isa);
+    return simd::Variants<&contact_batch_body<Law, kScheme, kLimit, kLimitForce, kRolling>>::pick(isa);
+  }
+  template <contact::TangentialScheme kScheme, bool kLimitForce>
+  static void fill(Kernel (&k)[2][2], simd::Isa isa) noexcept {
+    using L = contact::CoulombLimit;
+    using R = contact::RollingResistance;
+    k[0][0] = one<kScheme, kLimitForce, L::spring_only, R::off>(isa);
+    k[0][1] = one<kScheme, kLimitForce, L::spring_only, R::on>(isa);
+    k[1][0] = one<kScheme, kLimitForce, L::total_force, R::off>(isa);
+    k[1][1] = one<kScheme, kLimitForce, L::total_force, R::on>(isa);
   }
   template <contact::TangentialScheme kScheme>
   static BatchKernels of(simd::Isa isa) noexcept {
-    using L = contact::CoulombLimit;
-    using R = contact::RollingResistance;
-    return {{{one<kScheme, L::spring_only, R::off>(isa), one<kScheme, L::spring_only, R::on>(isa)},
-             {one<kScheme, L::total_force, R::off>(isa), one<kScheme, L::total_force, R::on>(isa)}}};
+    BatchKernels b{};
+    fill<kScheme, false>(b.kernel[0], isa);
+    fill<kScheme, true>(b.kernel[1], isa);
+    return b;
   }
   static BatchKernels of(simd::Isa isa, contact::TangentialScheme scheme) noexcept {
     return scheme == contact::TangentialScheme::synchronized ? of<contact::TangentialScheme::synchronized>(isa)
                                                              : of<contact::TangentialScheme::standard>(isa);
   }
   Kernel operator()(const typename Law::Pair& law) const noexcept {
-    return kernel[law.coulomb_limit == contact::CoulombLimit::total_force]
+    return kernel[law.limit_force][law.coulomb_limit == contact::CoulombLimit::total_force]
                  [contact::rolling_of(contact::switches(law)) == contact::RollingResistance::on];
   }
 };
@@ -798,23 +809,6 @@ void Simulation::Impl::pair_forces(const std::vector<typename Law::Pair>& table,
   std::size_t batch_law = 0;
   const auto flush = [&] {
     const typename Law::Pair& law = laws[batch_law];
-    if (!law.limit_force) {
-      // Attractive normal forces allowed (LIGGGHTS's default, a validation option): the same law
-      // one contact at a time.
-      for (std::size_t c = 0; c < count; ++c) {
-        const contact::ContactGeometry g = contact::sphere_sphere_geometry(
-            {batch.dx[c], batch.dy[c], batch.dz[c]}, {batch.vx[c], batch.vy[c], batch.vz[c]},
-            {batch.wix[c], batch.wiy[c], batch.wiz[c]}, {batch.wjx[c], batch.wjy[c], batch.wjz[c]}, batch.ri[c],
-            batch.rj[c], scheme, history_dt_s, batch.r_star[c], batch.m_star[c]);
-        Vec3 xi{batch.hx[c], batch.hy[c], batch.hz[c]};
-        contact::update_tangential_history(xi, g.tangential_velocity_m_s, history_dt_s, g.velocity_normal, g.normal,
-                                           scheme);
-        const contact::ContactForces f = contact::force_in_contact<Law>(law, g, xi);
-        deposit(batch.pair[c], xi, f.force_on_i_n, f.torque_on_i_n_m, f.torque_on_j_n_m);
-      }
-      count = 0;
-      return;
-    }
     kernels(law)(batch, count, law, history_dt_s);
     for (std::size_t c = 0; c < count; ++c)
       deposit(batch.pair[c], {batch.hx[c], batch.hy[c], batch.hz[c]}, {batch.fx[c], batch.fy[c], batch.fz[c]},

@@ -25,7 +25,8 @@ struct Outcome {
 
 // A jittered cubic lattice of touching, spinning spheres (two sizes, two materials) in a box of
 // five walls (floor and four sides), released under gravity.
-Outcome settle(simd::Isa isa, bool rolling, contact::TangentialScheme scheme, contact::CoulombLimit limit) {
+Outcome settle(simd::Isa isa, bool rolling, contact::TangentialScheme scheme, contact::CoulombLimit limit,
+               bool limit_force) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const double r = 0.001, side = 6 * 1.995 * r;
@@ -54,6 +55,7 @@ Outcome settle(simd::Isa isa, bool rolling, contact::TangentialScheme scheme, co
   c.gravity_m_s2 = {0.0, 0.0, -9.81};
   c.scheme = scheme;
   c.coulomb_limit = limit;
+  c.limit_force = limit_force;
   c.isa = isa;
   const bed::Box box{{0, 0, 0}, {side, side, 20 * r}, {false, false, false}};
   Simulation sim(p, {a, b}, walls, box, c);
@@ -82,18 +84,19 @@ bool available(simd::Isa isa) {
 #endif
 }
 
-void expect_same_bits_on_every_isa(bool rolling, contact::TangentialScheme scheme, contact::CoulombLimit limit) {
-  const Outcome reference = settle(simd::Isa::baseline, rolling, scheme, limit);
+void expect_same_bits_on_every_isa(bool rolling, contact::TangentialScheme scheme, contact::CoulombLimit limit,
+                                   bool limit_force = true) {
+  const Outcome reference = settle(simd::Isa::baseline, rolling, scheme, limit, limit_force);
   EXPECT_GT(reference.pair_contacts, 100u);
   EXPECT_GT(reference.wall_contacts, 20u);
   for (const simd::Isa isa : {simd::Isa::avx2, simd::Isa::avx512, simd::Isa::automatic}) {
     const std::string name(simd::isa_name(isa));
     if (!available(isa)) {
-      EXPECT_THROW(settle(isa, rolling, scheme, limit), std::invalid_argument) << name;
+      EXPECT_THROW(settle(isa, rolling, scheme, limit, limit_force), std::invalid_argument) << name;
       std::printf("skipped %s: this processor lacks it\n", name.c_str());
       continue;
     }
-    const Outcome o = settle(isa, rolling, scheme, limit);
+    const Outcome o = settle(isa, rolling, scheme, limit, limit_force);
     EXPECT_EQ(o.x, reference.x) << name;
     EXPECT_EQ(o.v, reference.v) << name;
     EXPECT_EQ(o.w, reference.w) << name;
@@ -111,6 +114,12 @@ TEST(DemIsa, SettlingInWallsIsBitIdenticalOnEveryInstructionSet) {
 
 TEST(DemIsa, SettlingWithRollingResistanceIsBitIdenticalOnEveryInstructionSet) {
   expect_same_bits_on_every_isa(true, contact::TangentialScheme::standard, contact::CoulombLimit::total_force);
+}
+
+// Attractive normal forces allowed (LIGGGHTS's default, limit_force = false): the same batch
+// kernels, with the clamp compiled out.
+TEST(DemIsa, AttractiveForcesAllowedIsBitIdenticalOnEveryInstructionSet) {
+  expect_same_bits_on_every_isa(true, contact::TangentialScheme::synchronized, contact::CoulombLimit::spring_only, false);
 }
 
 TEST(DemIsa, NamesAndResolution) {
