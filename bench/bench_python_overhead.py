@@ -9,8 +9,9 @@ Two problems, each timed both ways in the same process, taking turns, --reps tim
                timed in C++).
   percolate    a 1 s run of --fines fines at R = 7 through the LIGGGHTS bed: poresift.percolate()
                with its arrays, against percolation::PercolationRun from C++ alone.
-Prints one line of JSON: per problem the medians, min and max of both and the overhead
-(python median / C++ median - 1).
+Prints one line of JSON: per problem the medians, min and max of both, wall and CPU time (of the
+process, all threads: the steadier on a shared machine), and the overheads (python median / C++
+median - 1).
 
     PYTHONPATH=build/release/python /usr/bin/python3 bench/bench_python_overhead.py [--reps 5] [--fines 2000]
 """
@@ -45,15 +46,20 @@ def summary(samples):
 
 
 def measure(name, python_call, cpp_call, reps):
-    py, cpp = [], []
+    """Wall and CPU time (of the process: all threads) of both, taking turns; the overhead of each."""
+    py, py_cpu, cpp, cpp_cpu = [], [], [], []
     python_call()  # warm: page in the bed, the allocator
     for _ in range(reps):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         python_call()
         py.append(time.perf_counter() - t0)
-        cpp.append(cpp_call())
-    p, c = summary(py), summary(cpp)
-    return {"name": name, "python": p, "cpp": c, "overhead": p["median_s"] / c["median_s"] - 1.0}
+        py_cpu.append(time.process_time() - c0)
+        wall, cpu = cpp_call()
+        cpp.append(wall)
+        cpp_cpu.append(cpu)
+    p, c, pc, cc = summary(py), summary(cpp), summary(py_cpu), summary(cpp_cpu)
+    return {"name": name, "python": p, "cpp": c, "python_cpu": pc, "cpp_cpu": cc,
+            "overhead": p["median_s"] / c["median_s"] - 1.0, "overhead_cpu": pc["median_s"] / cc["median_s"] - 1.0}
 
 
 def main():

@@ -5,9 +5,11 @@
 // out as numpy arrays; its files are io's writers'. The flows (resume, checkpoint on interrupt,
 // write the outputs) are python/poresift/__init__.py's, as they are the CLI's in apps/.
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -217,21 +219,31 @@ void bind_percolation(py::module_& m) {
           },
           py::arg("out_label") = "")
       .def("result", [](const percolation::PercolationRun& r) { return percolation_result(r.result()); });
-  // bench/bench_python_overhead.py: the run built and run from C++ alone, timed in C++.
+  // bench/bench_python_overhead.py: the run built and run from C++ alone, timed in C++, on a thread
+  // of its own as drive() runs it (so both sides start their own OpenMP team: two teams alive in
+  // one process, the caller's and drive()'s, would spin against each other on a 2-core machine).
   m.def("_cpp_percolation_wall", [](const bed::Bed& b, double R, std::size_t fines, double time, std::uint64_t seed, int threads) {
     py::gil_scoped_release no_gil;
-    const auto t0 = std::chrono::steady_clock::now();
-    percolation::PercolationConfig c;
-    c.R = R;
-    c.n_fines = fines;
-    c.time_s = time;
-    c.seed = seed;
-    c.threads = threads;
-    percolation::PercolationRun run(b, c);
-    run.run();
-    const percolation::PercolationResult r = run.result();
-    (void)r;  // the result, as the Python call makes it
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::pair<double, double> wall_cpu;
+    std::thread worker([&] {
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::clock_t c0 = std::clock();
+      percolation::PercolationConfig c;
+      c.R = R;
+      c.n_fines = fines;
+      c.time_s = time;
+      c.seed = seed;
+      c.threads = threads;
+      percolation::PercolationRun run(b, c);
+      run.run();
+      const percolation::PercolationResult r = run.result();
+      (void)r;  // the result, as the Python call makes it
+      // (wall, CPU of the process): the CPU time is the steadier on a shared machine.
+      wall_cpu = {std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                  static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC};
+    });
+    worker.join();
+    return wall_cpu;
   });
   m.attr("FINE_STATUS") = py::make_tuple("moving", "frozen", "passed", "resting");
 }

@@ -2,6 +2,7 @@
 // ordered as throats.csv's (io/throats_csv.hpp), its summary as `poresift throats --json` prints it
 // (io::throat_study_summary_json), P_p(R) at any R, and its files (io::write_throat_study_outputs).
 #include <chrono>
+#include <ctime>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -86,9 +87,12 @@ void bind_throats(py::module_& m) {
   m.def("_cpp_throat_study_wall", [](const bed::Bed& b) {
     py::gil_scoped_release no_gil;
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     study::ThroatStudyRun run(b, {});
     run.run();
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // (wall, CPU of the process): the CPU time is the steadier on a shared machine.
+    return std::pair{std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                     static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC};
   });
   m.attr("CONFIGURATIONS") = names_of(std::array{throats::Configuration::LLL, throats::Configuration::SLL,
                                                  throats::Configuration::SSL, throats::Configuration::SSS});
