@@ -281,7 +281,7 @@ def _interrupted(what: str, run: Any, out: Optional[PathLike], write: Any, at: s
         path = Path(out) / "checkpoint.json"
     where = f"; checkpoint written to {path}" if path else ""
     return Interrupted(f"poresift.{what}: interrupted {at}{where}; the same call with resume= "
-                       f"{'the exception’s checkpoint' if path is None else repr(str(path))} continues it",
+                       f"{'this exception.checkpoint' if path is None else repr(str(path))} continues it",
                        checkpoint, path)
 
 
