@@ -38,6 +38,7 @@ poresift_test_tier(unit
 # with how to regenerate them): a plain clone runs every test.
 target_compile_definitions(test_unit PRIVATE PORESIFT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              PORESIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(test_unit PRIVATE nlohmann_json::nlohmann_json)  # test_library_runs.cpp edits a checkpoint.json
 poresift_test_tier(property
   property/test_cell_list.cpp
   property/test_dem_conservation.cpp
@@ -60,6 +61,7 @@ poresift_test_tier(validation
   validation/test_paper_closed_forms.cpp
   validation/test_percolation_vs_dem.cpp
   validation/test_percolation_regimes.cpp
+  validation/test_percolation_materials.cpp
   validation/test_throats_crystals.cpp
   validation/test_size_distribution_paper.cpp
   validation/test_bed_generation.cpp

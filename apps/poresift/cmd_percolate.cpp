@@ -49,6 +49,7 @@ struct PercolateOptions {
   bool no_vtk = false;
   bool quiet = false;
   std::string resume;
+  std::optional<double> bed_youngs, bed_poisson;  // unset: the fines' (one material, as before)
   CLI::Option* R_opt = nullptr;
   CLI::Option* fines_opt = nullptr;
 };
@@ -83,6 +84,7 @@ percolation::PercolationConfig make_config(const PercolateOptions& o, const bed:
   c.floor = floor;
   c.scheme = scheme;
   c.limit_force = !o.no_limit_force;
+  c.bed_material = percolation::bed_material_from(c.fine_material, o.bed_youngs, o.bed_poisson);
   c.bed_source = o.bed;
   c.fines_source = o.fines_from;
   if (!o.snapshots.empty()) {
@@ -170,6 +172,10 @@ Subcommand add_percolate_command(CLI::App& root) {
   app->add_option("--scheme", o->scheme, "Tangential history: synchronized (Vyas et al. 2025) or standard (LIGGGHTS)")
       ->default_val("synchronized");
   app->add_option("--dt", o->config.dt_s, "Time step [s]")->check(positive_finite())->default_val(5e-6);
+  app->add_option("--bed-youngs", o->bed_youngs, "Young's modulus of the bed's spheres [Pa] (default: the fines', 5e7)")
+      ->check(positive_finite());
+  app->add_option("--bed-poisson", o->bed_poisson, "Poisson's ratio of the bed's spheres (default: the fines', 0.4)")
+      ->check(finite_in(0.0, 0.5, false, true));
   app->add_option("--fines-from", o->fines_from, "Take the fines (centres, radii) from this file instead (e.g. a LIGGGHTS dump)");
   app->add_option("--fine-distribution", o->distribution, "Fine sizes: monodisperse, uniform, normal, log_normal (by number)")
       ->default_val("monodisperse");

@@ -309,12 +309,15 @@ def percolate(bed: Union[Bed, PathLike], R: Optional[float] = None, fines: int =
               fine_width: float = 0.0, snapshots: Optional[Sequence[float]] = None,
               sample_interval: float = 0.005, trap_window: float = 0.05, trap_displacement: float = 0.01,
               exact: bool = False, limit_force: bool = True, threads: int = 0, reference_diameter: float = 0.0,
+              bed_youngs: Optional[float] = None, bed_poisson: Optional[float] = None,
               vtk: bool = True, plot: bool = False, format: str = "auto", periodic: str = "xy",
               progress: Any = None) -> Percolation:
     """Fines percolating through a frozen bed (`poresift percolate --bed BED --R R ...`; the same
     options without the dashes). R = D / d_f; fines; time [s]; seed of the release positions.
     out: write the CLI's files there (and the checkpoint when interrupted). resume: a
     PercolationCheckpoint (Interrupted.checkpoint) or a checkpoint.json (or the folder holding it).
+    bed_youngs [Pa], bed_poisson: the bed spheres' E and nu (--bed-youngs, --bed-poisson; None: the
+    fines', 5e7 Pa and 0.4); a fine-bed contact takes the pair of the two materials.
     Returns a Percolation (numpy arrays); from the same seed its numbers equal the CLI's bit for bit."""
     bed_label = os.fspath(bed) if isinstance(bed, (str, os.PathLike)) else ""
     b = _as_bed(bed, format, periodic)
@@ -328,7 +331,8 @@ def percolate(bed: Union[Bed, PathLike], R: Optional[float] = None, fines: int =
                          snapshots=list(snapshots) if snapshots is not None else None,
                          sample_interval=sample_interval, trap_window=trap_window,
                          trap_displacement=trap_displacement, exact=exact, limit_force=limit_force, threads=threads,
-                         bed_label=bed_label, fines_label=fines_label)
+                         bed_label=bed_label, fines_label=fines_label, bed_youngs=bed_youngs,
+                         bed_poisson=bed_poisson)
     if isinstance(resume, PercolationCheckpoint):
         run.restore(resume)
     elif resume is not None:

@@ -131,7 +131,8 @@ percolation::PercolationRun make_percolation(const bed::Bed& b, double R, std::s
                                              std::optional<bed::Bed> fines_from, const std::string& distribution, double width,
                                              std::optional<std::vector<double>> snapshots, double sample_interval,
                                              double trap_window, double trap_displacement, bool exact, bool limit_force,
-                                             int threads, std::string bed_label, std::string fines_label) {
+                                             int threads, std::string bed_label, std::string fines_label,
+                                             std::optional<double> bed_youngs, std::optional<double> bed_poisson) {
   percolation::PercolationConfig c;
   c.R = R;
   c.n_fines = fines;
@@ -145,6 +146,12 @@ percolation::PercolationRun make_percolation(const bed::Bed& b, double R, std::s
   c.dt_s = dt;
   c.exact = exact;
   c.limit_force = limit_force;
+  // As `poresift percolate --bed-youngs --bed-poisson` checks them: E > 0 finite, 0 <= nu < 0.5.
+  if (bed_youngs && !(*bed_youngs > 0.0 && std::isfinite(*bed_youngs)))
+    raise_input_error(fmt::format("bed_youngs: {} must be positive and finite", *bed_youngs));
+  if (bed_poisson && !(*bed_poisson >= 0.0 && *bed_poisson < 0.5))
+    raise_input_error(fmt::format("bed_poisson: {} is outside the allowed interval [0, 0.5)", *bed_poisson));
+  c.bed_material = percolation::bed_material_from(c.fine_material, bed_youngs, bed_poisson);
   c.threads = threads;
   c.sample_interval_s = sample_interval;
   c.trapping = {trap_window, trap_displacement};
@@ -181,7 +188,8 @@ void bind_percolation(py::module_& m) {
            py::arg("dt") = 5e-6, py::arg("fines_from") = py::none(), py::arg("fine_distribution") = "monodisperse",
            py::arg("fine_width") = 0.0, py::arg("snapshots") = py::none(), py::arg("sample_interval") = 0.005,
            py::arg("trap_window") = 0.05, py::arg("trap_displacement") = 0.01, py::arg("exact") = false,
-           py::arg("limit_force") = true, py::arg("threads") = 0, py::arg("bed_label") = "", py::arg("fines_label") = "")
+           py::arg("limit_force") = true, py::arg("threads") = 0, py::arg("bed_label") = "", py::arg("fines_label") = "",
+           py::arg("bed_youngs") = py::none(), py::arg("bed_poisson") = py::none())
       .def(
           "run",
           [](percolation::PercolationRun& r, py::object progress) {

@@ -87,6 +87,33 @@ def test_bad_options_raise_input_error_and_write_nothing(lattice_bed_path, tmp_p
     assert not (tmp_path / "out").exists()
 
 
+def test_bed_material_keywords_reach_the_summary(lattice_bed_path, tmp_path):
+    args = dict(bed=str(lattice_bed_path), R=7, fines=40, time=0.03, seed=3, threads=1, progress=False)
+    r = poresift.percolate(**args, bed_youngs=1e9, bed_poisson=0.3, out=tmp_path / "out")
+    for summary in (r.summary, json.loads((tmp_path / "out" / "summary.json").read_text())):
+        assert summary["materials"]["bed"]["youngs_modulus"] == 1e9
+        assert summary["materials"]["bed"]["poisson_ratio"] == 0.3
+        assert summary["materials"]["fines"]["youngs_modulus"] == 5e7
+        assert summary["materials"]["fines"]["poisson_ratio"] == 0.4
+    plain = poresift.percolate(**args)
+    assert plain.summary["materials"]["bed"] == plain.summary["materials"]["fines"]
+    assert (r.summary["time_step"]["steps_per_contact_at_1m_s"]
+            < plain.summary["time_step"]["steps_per_contact_at_1m_s"])
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(bed_poisson=0.7), "bed_poisson: 0.7 is outside the allowed interval [0, 0.5)"),
+    (dict(bed_poisson=-0.1), "bed_poisson: -0.1 is outside the allowed interval [0, 0.5)"),
+    (dict(bed_youngs=0.0), "bed_youngs: 0 must be positive and finite"),
+    (dict(bed_youngs=float("inf")), "bed_youngs: inf must be positive and finite"),
+])
+def test_bad_bed_material_raises_input_error(lattice_bed_path, tmp_path, kwargs, message):
+    with pytest.raises(poresift.InputError) as e:
+        poresift.percolate(**run_kwargs(lattice_bed_path), **kwargs, out=tmp_path / "out", progress=False)
+    assert message in str(e.value)
+    assert not (tmp_path / "out").exists()
+
+
 def test_resume_from_another_config_is_refused(lattice_bed_path, tmp_path):
     with pytest.raises(poresift.Interrupted) as e:
         poresift.percolate(**run_kwargs(lattice_bed_path), out=tmp_path / "run",

@@ -60,6 +60,20 @@ nlohmann::json distribution_json(const percolation::DepthDistribution& d) {
           {"preferred", d.preferred}};
 }
 
+// E, nu, e, mu, rho, mu_r of one side (E may be +inf, a rigid bed: null).
+nlohmann::json material_json(const contact::Material& m) {
+  return {{"youngs_modulus", number_or_null(m.youngs_modulus_pa)},
+          {"poisson_ratio", m.poisson_ratio},
+          {"restitution", m.restitution},
+          {"friction", m.friction},
+          {"density", m.density_kg_m3},
+          {"rolling_friction", m.rolling_friction}};
+}
+// Both sides' materials (the floor is of the bed's), for summary.json and a checkpoint's identity.
+nlohmann::json materials_json(const percolation::PercolationConfig& c) {
+  return {{"fines", material_json(c.fine_material)}, {"bed", material_json(c.bed_material)}};
+}
+
 // What makes two runs the same run: a checkpoint of one is refused by another that differs here.
 nlohmann::json run_identity(const percolation::PercolationRun& run) {
   const auto& c = run.config();
@@ -78,7 +92,18 @@ nlohmann::json run_identity(const percolation::PercolationRun& run) {
           {"limit_force", c.limit_force},
           {"sample_interval", c.sample_interval_s},
           {"trap_window", c.trapping.window_s},
-          {"trap_displacement", c.trapping.displacement_over_D}};
+          {"trap_displacement", c.trapping.displacement_over_D},
+          {"materials", materials_json(c)}};
+}
+
+// Keys added to the identity after checkpoints were first written, with the value every run had
+// before: a checkpoint without the key is of that run (one material, the paper's, on both sides).
+nlohmann::json identity_before_the_key(std::string_view key) {
+  if (key == "materials") {
+    percolation::PercolationConfig one_material;
+    return materials_json(one_material);
+  }
+  return nullptr;
 }
 
 // ---- checkpoint.bin: plain values and vectors of trivially copyable records ----
@@ -207,6 +232,7 @@ std::string percolation_summary_json(const percolation::PercolationConfig& c, co
       {"scheme", scheme_name(c.scheme)},
       {"floor", floor_name(c.floor)},
       {"threads", c.threads},
+      {"materials", materials_json(c)},
       {"trapped_fraction", last.trapped_fraction},
       {"passed_fraction", last.passed_fraction},
       {"mean_depth", number_or_null(last.mean_depth_over_D)},
@@ -329,6 +355,7 @@ percolation::PercolationCheckpoint read_percolation_checkpoint(const std::filesy
     throw InputError(path, 0, "not a poresift percolate checkpoint");
   const nlohmann::json identity = run_identity(run);
   for (const auto& [key, value] : identity.items()) {
+    if (!j["run"].contains(key) && identity_before_the_key(key) == value) continue;
     if (!j["run"].contains(key) || j["run"][key] != value)
       throw InputError(path, 0,
                        fmt::format("the checkpoint was written with {} = {}, this run has {}", key,

@@ -8,6 +8,8 @@
 #include <random>
 #include <set>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -59,6 +61,9 @@ void validate(const bed::Bed& bed, const PercolationConfig& c) {
   if (!(c.sample_interval_s > 0.0)) throw std::invalid_argument("sample_interval_s must be positive");
   if (!(c.release_layer_over_D > 0.0)) throw std::invalid_argument("release_layer_over_D must be positive");
   if (!(c.depth_bin_over_D > 0.0)) throw std::invalid_argument("depth_bin_over_D must be positive");
+  for (const auto& [name, m] : {std::pair{"fine_material", &c.fine_material}, std::pair{"bed_material", &c.bed_material}})
+    if (const std::string problem = contact::validate_material(*m); !problem.empty())
+      throw std::invalid_argument(fmt::format("{}: {}", name, problem));
   if (c.fines.empty()) {
     if (!(c.R >= 1.0) || !std::isfinite(c.R)) throw std::invalid_argument(fmt::format("R = {} must be >= 1", c.R));
     if (c.n_fines == 0) throw std::invalid_argument("n_fines must be positive");
@@ -85,6 +90,14 @@ std::vector<Fine> fines_from_bed(const bed::Bed& bed) {
     if (!bed.velocity.empty()) fines[i].velocity_m_s = bed.velocity[i];
   }
   return fines;
+}
+
+contact::Material bed_material_from(const contact::Material& fines, std::optional<double> youngs_modulus_pa,
+                                    std::optional<double> poisson_ratio) {
+  contact::Material bed = fines;
+  if (youngs_modulus_pa) bed.youngs_modulus_pa = *youngs_modulus_pa;
+  if (poisson_ratio) bed.poisson_ratio = *poisson_ratio;
+  return bed;
 }
 
 std::vector<double> snapshot_times(const PercolationConfig& config) {
@@ -143,6 +156,9 @@ PercolationRun::PercolationRun(const bed::Bed& bed, PercolationConfig config) : 
   engine.release = layer;
   engine.threads = config.threads;
   engine.limit_force = config.limit_force;
+  engine.fine_material = config.fine_material;
+  engine.bed_material = config.bed_material;
+  engine.floor_material = config.bed_material;
   if (config.exact) engine.rest_window_steps = 0;
   m.engine.emplace(m.bed, std::move(fines), engine);
 

@@ -94,6 +94,58 @@ class Contract(unittest.TestCase):
                 self.assertGreater(os.path.getsize(os.path.join(out, name)), 1000, name)
 
 
+class Materials(unittest.TestCase):
+    def test_bed_material_reaches_the_summary_and_the_checkpoint(self):
+        with tempfile.TemporaryDirectory() as d:
+            bed = lattice_bed(os.path.join(d, "bed.csv"))
+            common = ["percolate", "--bed", bed, "--R", "7", "--fines", "40", "--no-plot", "--no-vtk", "--quiet"]
+            out = os.path.join(d, "out")
+            j = run_json(*common, "--time", "0.03", "--out", out, "--bed-youngs", "1e9", "--bed-poisson", "0.3")
+            with open(os.path.join(out, "summary.json")) as f:
+                summary = json.load(f)
+            for m in (j["materials"], summary["materials"]):
+                self.assertEqual(m["bed"]["youngs_modulus"], 1e9)
+                self.assertEqual(m["bed"]["poisson_ratio"], 0.3)
+                self.assertEqual(m["fines"]["youngs_modulus"], 5e7)
+                self.assertEqual(m["fines"]["poisson_ratio"], 0.4)
+                for side in ("fines", "bed"):  # the rest is the fines' (the paper's) on both sides
+                    self.assertEqual((m[side]["restitution"], m[side]["friction"], m[side]["density"]), (0.8, 0.5, 2500))
+            # Without the options: one material, the fines', on both sides (today's runs).
+            plain = run_json(*common, "--time", "0.03", "--out", os.path.join(d, "plain"))
+            self.assertEqual(plain["materials"]["bed"], plain["materials"]["fines"])
+            # The stiffer bed's pair is stiffer: a shorter Hertz contact, fewer steps per contact.
+            self.assertLess(j["time_step"]["steps_per_contact_at_1m_s"], plain["time_step"]["steps_per_contact_at_1m_s"])
+            self.assertNotEqual(j["engine"]["pair_evaluations"], 0)
+            # A checkpoint of one bed material is refused by a run of another, naming the key.
+            long = ["percolate", "--bed", bed, "--R", "6.5", "--fines", "200", "--time", "60", "--no-plot", "--no-vtk",
+                    "--quiet", "--out", out, "--bed-poisson", "0.3"]  # trapped fines: it runs until stopped
+            p = start(*long, "--bed-youngs", "1e9")
+            time.sleep(1.5)
+            p.send_signal(signal.SIGTERM)
+            _, err = p.communicate(timeout=60)
+            self.assertEqual(p.returncode, 128 + signal.SIGTERM, err)
+            code, _, err = run(*long, "--bed-youngs", "1e10", "--resume", os.path.join(out, "checkpoint.json"))
+            self.assertEqual(code, 2, err)
+            self.assertIn("materials", err)
+
+    def test_bad_bed_material_exits_two_naming_the_option_and_the_range(self):
+        with tempfile.TemporaryDirectory() as d:
+            bed = lattice_bed(os.path.join(d, "bed.csv"))
+            out = os.path.join(d, "out")
+            for args, needles in [(("--bed-poisson", "0.7"), ("--bed-poisson", "[0, 0.5)")),
+                                  (("--bed-poisson", "-0.1"), ("--bed-poisson", "[0, 0.5)")),
+                                  (("--bed-poisson", "0.5"), ("--bed-poisson", "[0, 0.5)")),
+                                  (("--bed-youngs", "0"), ("--bed-youngs", "positive")),
+                                  (("--bed-youngs", "inf"), ("--bed-youngs", "> 0"))]:
+                with self.subTest(args=args):
+                    code, _, err = run("percolate", "--bed", bed, "--R", "7", *args, "--out", out, "--no-plot")
+                    self.assertEqual(code, 2, err)
+                    self.assertEqual(len(err.strip().splitlines()), 1, err)
+                    for needle in needles:
+                        self.assertIn(needle, err)
+            self.assertFalse(os.path.exists(out))
+
+
 class Resume(unittest.TestCase):
     def test_interrupt_and_resume_bit_for_bit(self):
         with tempfile.TemporaryDirectory() as d:

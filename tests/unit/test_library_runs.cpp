@@ -10,6 +10,8 @@
 #include <span>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "lattice_bed.hpp"
 #include "poresift/io/bed_config.hpp"
 #include "poresift/io/bed_output.hpp"
@@ -104,26 +106,63 @@ TEST_F(LibraryRuns, PercolationStoppedCheckpointedAndResumedIsTheUninterruptedRu
   EXPECT_EQ(got.velocities.passed, want.velocities.passed);
 }
 
+// Writes to dir the checkpoint of a run of `written`, stopped before its first chunk, and expects
+// a run of `reading` to refuse it, naming `key`.
+void expect_checkpoint_refused(const std::filesystem::path& dir, const bed::Bed& bed,
+                               const percolation::PercolationConfig& written,
+                               const percolation::PercolationConfig& reading, const std::string& key) {
+  std::atomic<int> stop_flag = 1;
+  percolation::PercolationRun first(bed, written);
+  ASSERT_EQ(first.run({}, run::StopToken(&stop_flag)), run::Outcome::stopped);
+  io::write_percolation_checkpoint(dir, first);
+  percolation::PercolationRun second(bed, reading);
+  try {
+    (void)io::read_percolation_checkpoint(dir / "checkpoint.json", second);
+    ADD_FAILURE() << "a checkpoint of another " << key << " was taken";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(LibraryRuns, PercolationCheckpointOfAnotherConfigIsRefusedNamingTheKey) {
   const bed::Bed bed = test_support::lattice_bed();
-  std::atomic<int> stop_flag = 1;  // stops before the first chunk
-  percolation::PercolationRun first(bed, small_percolation());
-  ASSERT_EQ(first.run({}, run::StopToken(&stop_flag)), run::Outcome::stopped);
-  io::write_percolation_checkpoint(dir_, first);
-
   auto other = small_percolation();
   other.seed = 12;
-  percolation::PercolationRun second(bed, other);
-  try {
-    (void)io::read_percolation_checkpoint(dir_ / "checkpoint.json", second);
-    FAIL() << "a checkpoint of seed 11 was taken by a run of seed 12";
-  } catch (const io::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("seed"), std::string::npos) << e.what();
-  }
+  expect_checkpoint_refused(dir_, bed, small_percolation(), other, "seed");
   // A truncated state file is refused, not read past its end.
   std::filesystem::resize_file(dir_ / "checkpoint.bin", 20);
   percolation::PercolationRun third(bed, small_percolation());
   EXPECT_THROW((void)io::read_percolation_checkpoint(dir_ / "checkpoint.json", third), io::InputError);
+}
+
+// The materials are part of a run's identity: a checkpoint of another bed material is refused,
+// naming the key; one written before the key existed (one material, the paper's) is taken by a
+// run of the default materials only.
+TEST_F(LibraryRuns, PercolationCheckpointOfOtherMaterialsIsRefused) {
+  const bed::Bed bed = test_support::lattice_bed();
+  auto stiff = small_percolation();
+  stiff.bed_material = percolation::bed_material_from(stiff.fine_material, 1e9, 0.3);
+  auto stiffer = stiff;
+  stiffer.bed_material.youngs_modulus_pa = 1e10;
+  expect_checkpoint_refused(dir_, bed, stiff, stiffer, "materials");
+  expect_checkpoint_refused(dir_, bed, stiff, small_percolation(), "materials");
+  percolation::PercolationRun same(bed, stiff);
+  EXPECT_NO_THROW(same.restore(io::read_percolation_checkpoint(dir_ / "checkpoint.json", same)));
+
+  // An older checkpoint.json: no "materials" in its identity.
+  std::atomic<int> stop_flag = 1;
+  percolation::PercolationRun plain(bed, small_percolation());
+  ASSERT_EQ(plain.run({}, run::StopToken(&stop_flag)), run::Outcome::stopped);
+  io::write_percolation_checkpoint(dir_, plain);
+  const auto path = dir_ / "checkpoint.json";
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(path));
+  ASSERT_TRUE(j["run"].contains("materials"));
+  j["run"].erase("materials");
+  std::ofstream(path) << j.dump(2);
+  percolation::PercolationRun plain_again(bed, small_percolation());
+  EXPECT_NO_THROW(plain_again.restore(io::read_percolation_checkpoint(path, plain_again)));
+  percolation::PercolationRun stiff_again(bed, stiff);
+  EXPECT_THROW((void)io::read_percolation_checkpoint(path, stiff_again), io::InputError);
 }
 
 TEST_F(LibraryRuns, PercolationConfigIsValidatedWithAMessage) {
@@ -134,6 +173,14 @@ TEST_F(LibraryRuns, PercolationConfigIsValidatedWithAMessage) {
   bad = small_percolation();
   bad.snapshot_times_s = {0.5};  // past time_s
   EXPECT_THROW(percolation::PercolationRun(bed, bad), std::invalid_argument);
+  bad = small_percolation();
+  bad.bed_material.poisson_ratio = 0.7;
+  try {
+    percolation::PercolationRun run(bed, bad);
+    FAIL() << "a bed of nu = 0.7 was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("bed_material: Poisson's ratio"), std::string::npos) << e.what();
+  }
   bed::Bed closed = bed;
   closed.box.periodic = {false, false, false};
   try {

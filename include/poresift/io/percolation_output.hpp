@@ -56,7 +56,8 @@ std::string time_tag(double time_s);
 void write_percolation_checkpoint(const std::filesystem::path& dir, const percolation::PercolationRun& run);
 // Reads DIR/checkpoint.json and the checkpoint.bin beside it, refusing (io::InputError naming the
 // file) one that is not a percolation checkpoint, is truncated, or was written by a run whose
-// config differs from `config` in anything that changes the result (the key is named).
+// config differs from `config` in anything that changes the result (the key is named; the
+// materials too, and a checkpoint from before they were recorded is of the default materials).
 percolation::PercolationCheckpoint read_percolation_checkpoint(const std::filesystem::path& path,
                                                                const percolation::PercolationRun& run);
 

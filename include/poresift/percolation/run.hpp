@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,16 @@ struct PercolationConfig {
   double dt_s = 5e-6;
   bool exact = false;        // integrate fines at rest for good too (FinesEngine's rest window off)
   bool limit_force = true;   // no attractive normal force (LIGGGHTS's default is false)
+  // The materials, one per side as LIGGGHTS's per-type properties give them (the paper's Sec. 3:
+  // beds of E = 0.1-10 GPa, nu = 0.3 under fines of E = 5e7 Pa, nu = 0.4). A fine-bed contact takes
+  // the pair of the two (Hertz-Mindlin: 1/E* = (1 - nu_f^2)/E_f + (1 - nu_b^2)/E_b, G* likewise; e,
+  // mu geometric means, contact::mix_pair_coefficient); the floor (FloorMode::wall) is of the bed's
+  // material. Set both: bed_material does not follow fine_material. The engine's time-step guard
+  // is the fines' Rayleigh time on Hertz-Mindlin (the moving body's), the law's contact time of
+  // the fine-bed and fine-floor pairs on a spring law; TimeStepReport's Hertz times (steps per
+  // contact) are those of the fine-bed pair.
+  contact::Material fine_material = paper_material;
+  contact::Material bed_material = paper_material;
   int threads = 0;           // OpenMP threads (0: all); no result depends on it
   // Snapshot times; empty: 0.5, 1 and 1.5 s below time_s. time_s itself is always one. Each in
   // (0, time_s].
@@ -146,6 +157,13 @@ void check_bed(const bed::Bed& bed);
 // Fines given as a bed (a LIGGGHTS insertion dump, say): its centres, radii and, when it has them,
 // velocities, in the bed's order; what PercolationConfig::fines takes.
 std::vector<Fine> fines_from_bed(const bed::Bed& bed);
+
+// The bed's material of a run whose spheres differ from the fines in their elastic constants only,
+// as `poresift percolate --bed-youngs E --bed-poisson nu` and Python's percolate(bed_youngs=,
+// bed_poisson=) give it: the fines' material with E and nu replaced where given (neither: the
+// fines' own, one material for both sides). No check here; PercolationRun validates the result.
+contact::Material bed_material_from(const contact::Material& fines, std::optional<double> youngs_modulus_pa,
+                                    std::optional<double> poisson_ratio);
 
 // The snapshot times of a config: its list (or the default), time_s added, sorted, duplicates
 // (within 1e-12 s) removed. Throws std::invalid_argument for a time outside (0, time_s].
