@@ -25,6 +25,7 @@ poresift_test_tier(unit
   unit/test_scene_toml.cpp
   unit/test_threshold_tables.cpp
   unit/test_reproduce_output.cpp
+  unit/test_report.cpp
   unit/test_percolation_output.cpp
   unit/test_io_dem_state.cpp
   unit/test_size_distribution.cpp

@@ -80,10 +80,10 @@ int run(ReproduceOptions& o) {
     std::cout << reproduce::summary_json(run, -1) << '\n';
   } else {
     const study::ReportTotals& t = r.totals;
-    std::cout << fmt::format("wrote {}/report.md, report.html, report.json: {} numbers agree, {} differ, {} not compared; "
-                             "{} claims hold, {} fail ({})\n",
+    std::cout << fmt::format("wrote {}/report.md, report.html, report.json: of the paper's numbers {} agree, {} differ, {} "
+                             "cannot be compared; of its claims {} hold, {} fail; our own checks: {} hold, {} fail ({})\n",
                              run.config().out.string(), t.numbers_agree, t.numbers_differ, t.numbers_not_compared,
-                             t.claims_hold, t.claims_fail, format_duration(r.report.wall_time_s));
+                             t.claims_hold, t.claims_fail, t.checks_hold, t.checks_fail, format_duration(r.report.wall_time_s));
   }
   return 0;
 }

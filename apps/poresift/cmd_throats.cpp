@@ -55,7 +55,8 @@ void print_table(const study::ThroatStudy& s, const std::vector<double>& request
                            s.mean_overlap_over_D, s.max_overlap_over_D, thresholds::rt_of_overlap(s.mean_overlap_over_D))
             << fmt::format("  P_p reaches 1 at   R = {}\n", std::isfinite(s.full_passage_R) ? fmt::format("{:.4f}", s.full_passage_R)
                                                                                              : std::string("never (closed throats)"))
-            << fmt::format("  P_p = 0.999 at     R = {:.4f}\n", s.R_at_Pp_0999);
+            << fmt::format("  P_p = 0.999 at     R = {:.4f}\n", s.R_at_Pp_0999)
+            << fmt::format("  P_p = 0.9999 at    R = {:.4f}\n", s.R_at_Pp_09999);
   if (a.hidden_spheres > 0) std::cout << fmt::format("  hidden spheres     {} (no power cell)\n", a.hidden_spheres);
   std::cout << fmt::format("  configurations     LLL {:.4f}  SLL {:.4f}  SSL {:.4f}  SSS {:.4f}\n",
                            s.configuration_frequencies[0], s.configuration_frequencies[1], s.configuration_frequencies[2],

@@ -93,6 +93,7 @@ nlohmann::json throat_json(const study::ThroatStudy& s) {
           {"coordination", number_or_null(s.coordination)},
           {"full_passage_R", number_or_null(s.full_passage_R)},
           {"R_at_Pp_0999", number_or_null(s.R_at_Pp_0999)},
+          {"R_at_Pp_09999", number_or_null(s.R_at_Pp_09999)},
           {"closed_throats", s.closed_throats},
           {"Pp_at", pp},
           {"configuration_frequencies", freq}};

@@ -32,7 +32,7 @@ void check_name(const TomlReader& rd, const toml::table& t, const std::string& w
 }
 
 study::BedCase read_bed(const TomlReader& rd, const toml::table& t, const std::string& w, std::set<std::string>& names) {
-  rd.check_keys(t, w, {"name", "recipe", "label", "packing_from", "set"});
+  rd.check_keys(t, w, {"name", "recipe", "label", "packing_from", "set", "seeds"});
   study::BedCase b;
   b.name = rd.required_string(t, w, "name");
   check_name(rd, t, w, b.name, names);
@@ -40,6 +40,7 @@ study::BedCase read_bed(const TomlReader& rd, const toml::table& t, const std::s
   if (b.recipe.is_relative()) b.recipe = rd.file().parent_path() / b.recipe;
   b.label = rd.string(t, w, "label").value_or(b.name);
   b.packing_from = rd.string(t, w, "packing_from").value_or("");
+  if (const auto n = rd.integer(t, w, "seeds", 1)) b.seeds = static_cast<std::size_t>(*n);
   if (const toml::table* set = rd.table(t, w, "set")) {
     for (auto&& [k, v] : *set) {
       const auto x = v.is_number() ? v.value<double>() : std::nullopt;
@@ -51,7 +52,8 @@ study::BedCase read_bed(const TomlReader& rd, const toml::table& t, const std::s
 }
 
 study::FinesCase read_fines(const TomlReader& rd, const toml::table& t, const std::string& w, std::set<std::string>& names) {
-  rd.check_keys(t, w, {"name", "bed", "R", "time", "fines", "scheme", "label", "dt"});
+  rd.check_keys(t, w, {"name", "bed", "R", "time", "fines", "scheme", "label", "dt", "seeds", "trap_window", "trap_displacement",
+                       "layer", "limit_force", "bed_youngs", "bed_poisson"});
   study::FinesCase f;
   f.name = rd.required_string(t, w, "name");
   check_name(rd, t, w, f.name, names);
@@ -62,6 +64,16 @@ study::FinesCase read_fines(const TomlReader& rd, const toml::table& t, const st
   if (const auto n = rd.integer(t, w, "fines", 1)) f.fines = static_cast<std::size_t>(*n);
   if (const auto s = rd.choice(t, w, "scheme", {"synchronized", "standard"})) f.scheme = *s == 0 ? "synchronized" : "standard";
   if (const auto v = rd.number_in(t, w, "dt", 0.0, 1.0, true)) f.dt_s = *v;
+  if (const auto n = rd.integer(t, w, "seeds", 1)) f.seeds = static_cast<std::size_t>(*n);
+  if (const auto v = rd.number_in(t, w, "trap_window", 0.0, 1e3, true)) f.trap_window_s = *v;
+  if (const auto v = rd.number_in(t, w, "trap_displacement", 0.0, 1e3, true)) f.trap_displacement_over_D = *v;
+  if (const auto v = rd.number_in(t, w, "layer", 0.0, 1e3, true)) f.layer_over_D = *v;
+  if (const toml::node* lf = t.get("limit_force")) {
+    if (!lf->is_boolean()) rd.fail(lf, w + ".limit_force", "must be true or false");
+    f.limit_force = lf->value<bool>().value_or(true);
+  }
+  if (const auto v = rd.number_in(t, w, "bed_youngs", 0.0, 1e15, true)) f.bed_youngs_Pa = *v;
+  if (const auto v = rd.number_in(t, w, "bed_poisson", 0.0, 0.5, false)) f.bed_poisson = *v;
   f.label = rd.string(t, w, "label").value_or(f.name);
   return f;
 }
@@ -76,6 +88,14 @@ std::string read_expression(const TomlReader& rd, const toml::node& node, const 
     rd.fail(&node, key, fmt::format("'{}': {}", s->get(), e.what()));
   }
   return s->get();
+}
+
+// `check = true`: our own consistency check, counted apart from the paper's numbers and claims.
+bool read_check(const TomlReader& rd, const toml::table& t, const std::string& w) {
+  const toml::node* c = t.get("check");
+  if (c == nullptr) return false;
+  if (!c->is_boolean()) rd.fail(c, w + ".check", "must be true or false");
+  return c->value<bool>().value_or(false);
 }
 
 study::FigureSpec read_figure(const TomlReader& rd, const toml::table& t, const std::string& w) {
@@ -107,25 +127,39 @@ study::SectionSpec read_section(const TomlReader& rd, const toml::table& t, cons
   for (std::size_t i = 0; i < numbers.size(); ++i) {
     const toml::table& n = *numbers[i];
     const std::string wn = fmt::format("{}.number[{}]", w, i);
-    rd.check_keys(n, wn, {"quantity", "ours", "paper", "tolerance", "unit", "note"});
+    rd.check_keys(n, wn, {"quantity", "ours", "paper", "tolerance", "tolerance_reason", "unit", "note", "not_compared",
+                          "check", "also"});
     study::NumberSpec spec;
     spec.quantity = rd.required_string(n, wn, "quantity");
-    if (n.get("ours") == nullptr) rd.missing(n, wn, "ours");
-    spec.expression = read_expression(rd, *n.get("ours"), wn + ".ours", false);
+    spec.not_compared = rd.string(n, wn, "not_compared").value_or("");
+    spec.check = read_check(rd, n, wn);
     spec.paper = rd.required_number(n, wn, "paper");
-    if (!rd.number(n, wn, "tolerance")) rd.missing(n, wn, "tolerance");
-    spec.tolerance = *rd.number_in(n, wn, "tolerance", 0.0, INFINITY, false);
     spec.unit = rd.string(n, wn, "unit").value_or("");
     spec.note = rd.string(n, wn, "note").value_or("");
+    if (!spec.not_compared.empty()) {
+      // A number of the paper that cannot be compared: the row says why, nothing is computed.
+      if (n.get("ours") != nullptr) rd.fail(n.get("ours"), wn + ".ours", "a number with not_compared has no 'ours'");
+      s.numbers.push_back(std::move(spec));
+      continue;
+    }
+    if (n.get("ours") == nullptr) rd.missing(n, wn, "ours");
+    spec.expression = read_expression(rd, *n.get("ours"), wn + ".ours", false);
+    if (!rd.number(n, wn, "tolerance")) rd.missing(n, wn, "tolerance");
+    spec.tolerance = *rd.number_in(n, wn, "tolerance", 0.0, INFINITY, false);
+    spec.tolerance_reason = rd.string(n, wn, "tolerance_reason").value_or("");
+    if (const toml::table* also = rd.table(n, wn, "also"))
+      for (auto&& [label, e] : *also)
+        spec.alternatives.push_back({std::string(label.str()), read_expression(rd, e, wn + ".also." + std::string(label.str()), false)});
     s.numbers.push_back(std::move(spec));
   }
   const auto claims = rd.tables(t, w, "claim");
   for (std::size_t i = 0; i < claims.size(); ++i) {
     const toml::table& c = *claims[i];
     const std::string wc = fmt::format("{}.claim[{}]", w, i);
-    rd.check_keys(c, wc, {"claim", "holds"});
+    rd.check_keys(c, wc, {"claim", "holds", "check"});
     study::ClaimSpec spec;
     spec.claim = rd.required_string(c, wc, "claim");
+    spec.check = read_check(rd, c, wc);
     const toml::node* holds = c.get("holds");
     if (holds == nullptr) rd.missing(c, wc, "holds");
     if (holds->is_string()) {
@@ -175,8 +209,12 @@ void check_references(const TomlReader& rd, const toml::table& root, const study
           rd.fail(node, key, fmt::format("{{{}}}: {}", ref, why));
     };
     const auto numbers = rd.tables(st, "", "number");
-    for (std::size_t n = 0; n < sec.numbers.size(); ++n)
+    for (std::size_t n = 0; n < sec.numbers.size(); ++n) {
+      if (!sec.numbers[n].not_compared.empty()) continue;
       check(numbers[n]->get("ours"), fmt::format("section[{}].number[{}].ours", s, n), sec.numbers[n].expression);
+      for (const auto& a : sec.numbers[n].alternatives)
+        check(numbers[n]->get("also"), fmt::format("section[{}].number[{}].also.{}", s, n, a.label), a.expression);
+    }
     const auto claims = rd.tables(st, "", "claim");
     for (std::size_t c = 0; c < sec.claims.size(); ++c)
       for (const auto& cond : sec.claims[c].conditions)
@@ -206,7 +244,7 @@ study::PaperPlan read(const toml::table& root, const std::filesystem::path& sour
 
 }  // namespace
 
-std::string derived_bed_recipe(const study::BedCase& bed, const std::filesystem::path& packing) {
+std::string derived_bed_recipe(const study::BedCase& bed, const std::filesystem::path& packing, std::uint64_t seed_offset) {
   toml::table recipe = detail::parse_toml_file(bed.recipe);
   for (const auto& [key, value] : bed.overrides) {
     toml::table* t = &recipe;
@@ -225,6 +263,14 @@ std::string derived_bed_recipe(const study::BedCase& bed, const std::filesystem:
       t->insert_or_assign(std::string(rest), static_cast<std::int64_t>(value));
     else
       t->insert_or_assign(std::string(rest), value);
+  }
+  if (seed_offset > 0) {
+    toml::table* b = recipe.get_as<toml::table>("bed");
+    const toml::value<std::int64_t>* seed = b == nullptr ? nullptr : b->get_as<std::int64_t>("seed");
+    if (seed == nullptr)
+      throw InputError(bed.recipe, 0, fmt::format("bed case '{}' has seeds = {}, but the recipe has no integer [bed] seed", bed.name, bed.seeds));
+    const std::int64_t next = seed->get() + static_cast<std::int64_t>(seed_offset);
+    b->insert_or_assign("seed", next);
   }
   if (!packing.empty()) {
     toml::table* c = recipe.get_as<toml::table>("compression");

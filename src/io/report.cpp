@@ -31,6 +31,53 @@ std::string verdict_word(Verdict v) {
   return "";
 }
 
+// Ours with its 95 % interval and, when replicated, each realisation.
+std::string ours_cell(const study::ReportNumber& n) {
+  std::string cell = number(n.ours);
+  if (n.interval.present()) cell += fmt::format(" [{}, {}]", number(n.interval.lo), number(n.interval.hi));
+  if (!n.replicates.empty()) {
+    cell += " (seeds:";
+    for (std::size_t k = 0; k < n.replicates.size(); ++k) cell += (k ? ", " : " ") + number(n.replicates[k]);
+    cell += ")";
+  }
+  return cell;
+}
+
+std::string alternatives_cell(const study::ReportNumber& n) {
+  std::string cell;
+  for (const auto& a : n.alternatives) {
+    if (!cell.empty()) cell += "; ";
+    cell += fmt::format("{}: {}", a.label, number(a.value));
+    if (a.interval.present()) cell += fmt::format(" [{}, {}]", number(a.interval.lo), number(a.interval.hi));
+    if (!std::isnan(a.value) && !std::isnan(n.paper))
+      cell += std::abs(a.value - n.paper) <= n.tolerance ? " (agrees)" : " (differs)";
+  }
+  return cell.empty() ? "—" : cell;
+}
+
+std::string note_cell(const study::ReportNumber& n) {
+  std::string cell = n.note;
+  if (n.interval.present()) cell += (cell.empty() ? "" : "; ") + std::string("interval: ") + n.interval.basis;
+  if (!n.tolerance_reason.empty()) cell += (cell.empty() ? "" : "; ") + std::string("tolerance: ") + n.tolerance_reason;
+  return cell;
+}
+
+template <class Row>
+std::vector<const Row*> of_origin(const std::vector<Row>& rows, study::Origin origin) {
+  std::vector<const Row*> out;
+  for (const auto& r : rows)
+    if (r.origin == origin) out.push_back(&r);
+  return out;
+}
+
+std::string headline(const study::ReportTotals& t) {
+  return fmt::format("The paper's numbers: {} agree with ours within their stated tolerance, {} differ, {} cannot be compared "
+                     "(each row says why). The paper's claims: {} hold, {} fail. Our own consistency checks, not counted "
+                     "above: {} hold, {} fail{}.",
+                     t.numbers_agree, t.numbers_differ, t.numbers_not_compared, t.claims_hold, t.claims_fail, t.checks_hold,
+                     t.checks_fail, t.checks_not_compared ? fmt::format(", {} not computed", t.checks_not_compared) : "");
+}
+
 std::string difference(const study::ReportNumber& n) {
   if (n.verdict() == Verdict::not_compared) return "—";
   return fmt::format("{:+.3g}", n.ours - n.paper);
@@ -92,39 +139,48 @@ std::string base64(const std::string& bytes) {
   return out;
 }
 
+std::string markdown_numbers(const std::vector<const study::ReportNumber*>& rows) {
+  std::string md = "| quantity | paper | poresift [95 % interval] | difference | tolerance | verdict | other readings | note |\n"
+                   "|---|---|---|---|---|---|---|---|\n";
+  for (const auto* n : rows)
+    md += fmt::format("| {} | {} | {} | {} | ±{} | {} | {} | {} |\n", n->quantity, number(n->paper), ours_cell(*n),
+                      difference(*n), number(n->tolerance), verdict_word(n->verdict()), alternatives_cell(*n), note_cell(*n));
+  return md + "\n";
+}
+
+std::string markdown_claims(const std::vector<const study::ReportClaim*>& rows) {
+  std::string md = "| claim | holds | evidence |\n|---|---|---|\n";
+  for (const auto* c : rows) md += fmt::format("| {} | {} | {} |\n", c->claim, c->holds ? "yes" : "**no**", c->evidence);
+  return md + "\n";
+}
+
 std::string markdown(const study::Report& r) {
   const study::ReportTotals t = study::totals(r);
   std::string md = fmt::format("# {}\n\n", r.title);
-  md += fmt::format("{}{} numbers agree with the paper within their tolerance, {} differ, {} not compared; "
-                    "{} qualitative claims hold, {} fail. Wall time {:.0f} s. {}\n\n",
-                    r.quick ? "**Quick run** (reduced sizes: numbers are indicative; claims are checked). " : "",
-                    t.numbers_agree, t.numbers_differ, t.numbers_not_compared, t.claims_hold, t.claims_fail,
+  md += fmt::format("{}{} Wall time {:.0f} s. {}\n\n",
+                    r.quick ? "**Quick run** (reduced sizes: numbers are indicative; claims are checked). " : "", headline(t),
                     r.wall_time_s, r.machine);
-  md += "| section | numbers agree / differ | claims hold / fail | time |\n|---|---|---|---|\n";
+  md += "| section | paper's numbers agree / differ | paper's claims hold / fail | our checks hold / fail | time |\n"
+        "|---|---|---|---|---|\n";
   for (const auto& s : r.sections) {
-    int a = 0, d = 0, h = 0, f = 0;
-    for (const auto& n : s.numbers) {
-      a += n.verdict() == Verdict::agrees;
-      d += n.verdict() == Verdict::differs;
-    }
-    for (const auto& c : s.claims) (c.holds ? h : f)++;
-    md += fmt::format("| [{}](#{}) | {} / {} | {} / {} | {:.1f} s{} |\n", s.title, s.id, a, d, h, f, s.wall_time_s,
+    study::Report one;
+    one.sections = {s};
+    const study::ReportTotals st = study::totals(one);
+    md += fmt::format("| [{}](#{}) | {} / {} | {} / {} | {} / {} | {:.1f} s{} |\n", s.title, s.id, st.numbers_agree,
+                      st.numbers_differ, st.claims_hold, st.claims_fail, st.checks_hold, st.checks_fail, s.wall_time_s,
                       s.cached ? " (cached)" : "");
   }
   for (const auto& s : r.sections) {
     md += fmt::format("\n<a id=\"{}\"></a>\n## {}\n\n", s.id, s.title);
     for (const auto& fig : s.figures) md += fmt::format("![{}]({})\n\n", fig, fig);
-    if (!s.numbers.empty()) {
-      md += "| quantity | paper | poresift | difference | tolerance | verdict | note |\n|---|---|---|---|---|---|---|\n";
-      for (const auto& n : s.numbers)
-        md += fmt::format("| {} | {} | {} | {} | ±{} | {} | {} |\n", n.quantity, number(n.paper), number(n.ours),
-                          difference(n), number(n.tolerance), verdict_word(n.verdict()), n.note);
-      md += "\n";
-    }
-    if (!s.claims.empty()) {
-      md += "| claim | holds | evidence |\n|---|---|---|\n";
-      for (const auto& c : s.claims) md += fmt::format("| {} | {} | {} |\n", c.claim, c.holds ? "yes" : "**no**", c.evidence);
-      md += "\n";
+    if (const auto rows = of_origin(s.numbers, study::Origin::paper); !rows.empty()) md += markdown_numbers(rows);
+    if (const auto rows = of_origin(s.claims, study::Origin::paper); !rows.empty()) md += markdown_claims(rows);
+    const auto check_numbers = of_origin(s.numbers, study::Origin::check);
+    const auto check_claims = of_origin(s.claims, study::Origin::check);
+    if (!check_numbers.empty() || !check_claims.empty()) {
+      md += "Our own checks (not the paper's numbers or claims; not counted in the headline):\n\n";
+      if (!check_numbers.empty()) md += markdown_numbers(check_numbers);
+      if (!check_claims.empty()) md += markdown_claims(check_claims);
     }
     if (!s.discussion.empty()) md += s.discussion + "\n\n";
     if (!s.data.empty()) {
@@ -136,18 +192,36 @@ std::string markdown(const study::Report& r) {
   return md;
 }
 
+std::string html_numbers(const std::vector<const study::ReportNumber*>& rows) {
+  std::string h = "<table><tr><th>quantity</th><th>paper</th><th>poresift [95 % interval]</th><th>difference</th><th>tolerance</th>"
+                  "<th>verdict</th><th>other readings</th><th>note</th></tr>\n";
+  for (const auto* n : rows) {
+    const std::string v = verdict_word(n->verdict());
+    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>±{}</td><td class=\"{}\">{}</td><td>{}</td><td>{}</td></tr>\n",
+                     html_escape(n->quantity), number(n->paper), html_escape(ours_cell(*n)), difference(*n), number(n->tolerance),
+                     v == "not compared" ? "" : v, v, html_escape(alternatives_cell(*n)), html_escape(note_cell(*n)));
+  }
+  return h + "</table>\n";
+}
+
+std::string html_claims(const std::vector<const study::ReportClaim*>& rows) {
+  std::string h = "<table><tr><th>claim</th><th>holds</th><th>evidence</th></tr>\n";
+  for (const auto* c : rows)
+    h += fmt::format("<tr><td>{}</td><td class=\"{}\">{}</td><td>{}</td></tr>\n", html_escape(c->claim), c->holds ? "yes" : "no",
+                     c->holds ? "yes" : "no", html_escape(c->evidence));
+  return h + "</table>\n";
+}
+
 std::string html(const std::filesystem::path& dir, const study::Report& r) {
   const study::ReportTotals t = study::totals(r);
   std::string h = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" + html_escape(r.title) +
-                  "</title>\n<style>body{font-family:sans-serif;max-width:70em;margin:auto;padding:1em}"
+                  "</title>\n<style>body{font-family:sans-serif;max-width:80em;margin:auto;padding:1em}"
                   "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:.2em .5em;"
                   "text-align:left}th{background:#eee}.differs,.no{color:#b00;font-weight:bold}"
                   ".agrees,.yes{color:#070}img{max-width:100%}</style></head><body>\n";
   h += "<h1>" + html_escape(r.title) + "</h1>\n";
-  h += fmt::format("<p>{}{} numbers agree, {} differ, {} not compared; {} claims hold, {} fail. Wall time {:.0f} s. "
-                   "{}</p>\n",
-                   r.quick ? "<b>Quick run</b> (reduced sizes). " : "", t.numbers_agree, t.numbers_differ,
-                   t.numbers_not_compared, t.claims_hold, t.claims_fail, r.wall_time_s, html_escape(r.machine));
+  h += fmt::format("<p>{}{} Wall time {:.0f} s. {}</p>\n", r.quick ? "<b>Quick run</b> (reduced sizes). " : "",
+                   html_escape(headline(t)), r.wall_time_s, html_escape(r.machine));
   for (const auto& s : r.sections) {
     h += fmt::format("<h2 id=\"{}\">{}</h2>\n", s.id, html_escape(s.title));
     for (const auto& fig : s.figures) {
@@ -156,23 +230,14 @@ std::string html(const std::filesystem::path& dir, const study::Report& r) {
       if (bytes.empty()) h += "<p>(figure " + html_escape(fig) + " missing)</p>\n";
       else h += "<p><img alt=\"" + html_escape(fig) + "\" src=\"data:image/png;base64," + base64(bytes) + "\"></p>\n";
     }
-    if (!s.numbers.empty()) {
-      h += "<table><tr><th>quantity</th><th>paper</th><th>poresift</th><th>difference</th><th>tolerance</th>"
-           "<th>verdict</th><th>note</th></tr>\n";
-      for (const auto& n : s.numbers) {
-        const std::string v = verdict_word(n.verdict());
-        h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>±{}</td><td class=\"{}\">{}</td><td>{}</td></tr>\n",
-                         html_escape(n.quantity), number(n.paper), number(n.ours), difference(n), number(n.tolerance),
-                         v == "not compared" ? "" : v, v, html_escape(n.note));
-      }
-      h += "</table>\n";
-    }
-    if (!s.claims.empty()) {
-      h += "<table><tr><th>claim</th><th>holds</th><th>evidence</th></tr>\n";
-      for (const auto& c : s.claims)
-        h += fmt::format("<tr><td>{}</td><td class=\"{}\">{}</td><td>{}</td></tr>\n", html_escape(c.claim),
-                         c.holds ? "yes" : "no", c.holds ? "yes" : "no", html_escape(c.evidence));
-      h += "</table>\n";
+    if (const auto rows = of_origin(s.numbers, study::Origin::paper); !rows.empty()) h += html_numbers(rows);
+    if (const auto rows = of_origin(s.claims, study::Origin::paper); !rows.empty()) h += html_claims(rows);
+    const auto check_numbers = of_origin(s.numbers, study::Origin::check);
+    const auto check_claims = of_origin(s.claims, study::Origin::check);
+    if (!check_numbers.empty() || !check_claims.empty()) {
+      h += "<p>Our own checks (not the paper's numbers or claims; not counted in the headline):</p>\n";
+      if (!check_numbers.empty()) h += html_numbers(check_numbers);
+      if (!check_claims.empty()) h += html_claims(check_claims);
     }
     if (!s.discussion.empty()) h += "<p>" + html_escape(s.discussion) + "</p>\n";
   }
@@ -185,8 +250,9 @@ std::string json(const study::Report& r) {
   j += fmt::format("  \"title\": {},\n  \"quick\": {},\n  \"machine\": {},\n  \"wall_time_s\": {},\n", json_string(r.title),
                    r.quick ? "true" : "false", json_string(r.machine), json_number(r.wall_time_s));
   j += fmt::format("  \"totals\": {{\"numbers_agree\": {}, \"numbers_differ\": {}, \"numbers_not_compared\": {}, "
-                   "\"claims_hold\": {}, \"claims_fail\": {}}},\n",
-                   t.numbers_agree, t.numbers_differ, t.numbers_not_compared, t.claims_hold, t.claims_fail);
+                   "\"claims_hold\": {}, \"claims_fail\": {}, \"checks_hold\": {}, \"checks_fail\": {}, \"checks_not_compared\": {}}},\n",
+                   t.numbers_agree, t.numbers_differ, t.numbers_not_compared, t.claims_hold, t.claims_fail, t.checks_hold,
+                   t.checks_fail, t.checks_not_compared);
   j += "  \"sections\": [";
   for (std::size_t i = 0; i < r.sections.size(); ++i) {
     const auto& s = r.sections[i];
@@ -199,17 +265,29 @@ std::string json(const study::Report& r) {
     j += "],\n      \"numbers\": [";
     for (std::size_t k = 0; k < s.numbers.size(); ++k) {
       const auto& n = s.numbers[k];
-      j += fmt::format("{}\n        {{\"quantity\": {}, \"paper\": {}, \"poresift\": {}, \"tolerance\": {}, \"unit\": {}, "
-                       "\"verdict\": {}, \"note\": {}}}",
-                       k ? "," : "", json_string(n.quantity), json_number(n.paper), json_number(n.ours),
-                       json_number(n.tolerance), json_string(n.unit), json_string(verdict_word(n.verdict())),
-                       json_string(n.note));
+      std::string replicates = "[";
+      for (std::size_t i = 0; i < n.replicates.size(); ++i) replicates += (i ? ", " : "") + json_number(n.replicates[i]);
+      replicates += "]";
+      std::string alternatives = "[";
+      for (std::size_t i = 0; i < n.alternatives.size(); ++i)
+        alternatives += fmt::format("{}{{\"label\": {}, \"value\": {}, \"interval\": [{}, {}]}}", i ? ", " : "",
+                                    json_string(n.alternatives[i].label), json_number(n.alternatives[i].value),
+                                    json_number(n.alternatives[i].interval.lo), json_number(n.alternatives[i].interval.hi));
+      alternatives += "]";
+      j += fmt::format("{}\n        {{\"quantity\": {}, \"origin\": {}, \"paper\": {}, \"poresift\": {}, \"interval\": [{}, {}], "
+                       "\"interval_basis\": {}, \"replicates\": {}, \"tolerance\": {}, \"tolerance_reason\": {}, \"unit\": {}, "
+                       "\"verdict\": {}, \"alternatives\": {}, \"note\": {}}}",
+                       k ? "," : "", json_string(n.quantity), json_string(n.origin == study::Origin::paper ? "paper" : "check"),
+                       json_number(n.paper), json_number(n.ours), json_number(n.interval.lo), json_number(n.interval.hi),
+                       json_string(n.interval.basis), replicates, json_number(n.tolerance), json_string(n.tolerance_reason),
+                       json_string(n.unit), json_string(verdict_word(n.verdict())), alternatives, json_string(n.note));
     }
     j += "],\n      \"claims\": [";
     for (std::size_t k = 0; k < s.claims.size(); ++k) {
       const auto& c = s.claims[k];
-      j += fmt::format("{}\n        {{\"claim\": {}, \"holds\": {}, \"evidence\": {}}}", k ? "," : "",
-                       json_string(c.claim), c.holds ? "true" : "false", json_string(c.evidence));
+      j += fmt::format("{}\n        {{\"claim\": {}, \"origin\": {}, \"holds\": {}, \"evidence\": {}}}", k ? "," : "",
+                       json_string(c.claim), json_string(c.origin == study::Origin::paper ? "paper" : "check"),
+                       c.holds ? "true" : "false", json_string(c.evidence));
     }
     j += fmt::format("],\n      \"discussion\": {}}}", json_string(s.discussion));
   }

@@ -51,6 +51,8 @@ std::string reproduce_summary_json(const ReproduceSummary& s, int indent) {
                          {"numbers_not_compared", s.totals.numbers_not_compared},
                          {"claims_hold", s.totals.claims_hold},
                          {"claims_fail", s.totals.claims_fail},
+                         {"checks_hold", s.totals.checks_hold},
+                         {"checks_fail", s.totals.checks_fail},
                          {"wall_time_s", s.wall_time_s}};
   return j.dump(indent);
 }

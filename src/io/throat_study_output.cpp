@@ -45,6 +45,7 @@ std::string throat_study_summary_json(const study::ThroatStudyRun& run, const Th
       {"closed_throats", s.closed_throats},
       {"full_passage_R", number_or_null(s.full_passage_R)},
       {"R_at_Pp_0999", number_or_null(s.R_at_Pp_0999)},
+      {"R_at_Pp_09999", number_or_null(s.R_at_Pp_09999)},
       {"configuration_frequencies", frequencies},
       {"kinds", {{"apollonius", s.kinds[0]}, {"edge", s.kinds[1]}, {"clipped", s.kinds[2]}}},
       {"throats_in_contact", s.throats_in_contact},

@@ -18,6 +18,8 @@
 
 #include <fmt/format.h>
 
+#include "poresift/bed/size_distribution.hpp"
+#include "poresift/geometry/thresholds.hpp"
 #include "poresift/io/bed_config.hpp"
 #include "poresift/io/bed_file.hpp"
 #include "poresift/io/bed_output.hpp"
@@ -54,6 +56,60 @@ std::vector<study::ReportNumber> closed_form_numbers(const std::function<bool(co
 
 bool starts_with(const std::string& s, std::string_view p) { return s.rfind(p, 0) == 0; }
 
+// Sec. 2.1's shares of the largest and smallest diameters at w = 0.5, from the distribution it
+// describes (equal volume per 0.05 mm class, 15,000 spheres, exact counts).
+study::ReportSection size_distribution_section() {
+  bed::SizeDistribution d;
+  d.kind = bed::SizeDistributionKind::uniform;
+  d.basis = bed::FractionBasis::volume;
+  d.diameter_m = 5e-3;
+  d.half_width = 0.5;
+  const std::vector<bed::ClassCount> counts = bed::class_counts(d, 15000);
+  // The paper's pair matches, instead, the end twentieths of the range (a 20-bin histogram):
+  // the classes within 2wD/20 of an end, the class on the bin edge excluded.
+  const std::size_t per_bin = (counts.size() - 1) / 20;
+  std::size_t small_bin = 0, large_bin = 0;
+  for (std::size_t k = 0; k < per_bin; ++k) {
+    small_bin += counts[k].count;
+    large_bin += counts[counts.size() - 1 - k].count;
+  }
+  const double n = 15000.0;
+  study::ReportSection sec;
+  sec.id = "sec21";
+  sec.title = "Sec. 2.1: the beds' size distribution at w = 0.5 (101 classes of 0.05 mm, equal volume each)";
+  const auto row = [&](const std::string& what, double paper, double per_class, double bin) {
+    study::ReportNumber r;
+    r.quantity = what;
+    r.paper = paper;
+    r.ours = per_class;
+    r.tolerance = 0.0005;
+    r.tolerance_reason = "half a unit of the paper's last printed digit (a share of 15,000 is exact to 1/15000)";
+    r.note = "equal volume per class makes the number share of a class proportional to d^-3; no rounding turns 4.40 % and "
+             "0.16 % into the paper's pair, whose ratio 22.9 is not (7.5/2.5)^3 = 27 (tests/validation/"
+             "test_size_distribution_paper.cpp)";
+    r.alternatives.push_back({"end twentieth of the range (0.25 mm bin)", bin, {}});
+    return r;
+  };
+  const auto share = [&](std::size_t count) { return static_cast<double>(count) / n; };
+  sec.numbers.push_back(row("share of the 7.5 mm spheres, w = 0.5", 0.0087, share(counts.back().count), share(large_bin)));
+  sec.numbers.push_back(row("share of the 2.5 mm spheres, w = 0.5", 0.1989, share(counts.front().count), share(small_bin)));
+  for (const double w : {0.1, 0.5}) {
+    bed::SizeDistribution u = d;
+    u.half_width = w;
+    study::ReportNumber r;
+    r.quantity = fmt::format("distinct diameters (0.05 mm apart) for w = {}", w);
+    r.paper = w == 0.1 ? 21.0 : 101.0;
+    r.ours = static_cast<double>(bed::size_classes(u).size());
+    r.tolerance = 0.0;
+    r.tolerance_reason = "a count";
+    sec.numbers.push_back(r);
+  }
+  sec.discussion = "The paper's 0.87 % and 19.89 % are not the shares of single 0.05 mm classes of the distribution it "
+                   "describes (ours: exact counts by largest remainder); they match the end twentieths of the range, as a "
+                   "20-bin histogram of the bed would show them. The beds are built from the described distribution.";
+  return sec;
+}
+
 // Figs. 2, 8, 9: closed forms; no cache needed (milliseconds).
 std::vector<study::ReportSection> closed_form_sections(const std::filesystem::path& dir, bool figures) {
   const auto sub = dir / "thresholds";
@@ -75,14 +131,21 @@ std::vector<study::ReportSection> closed_form_sections(const std::filesystem::pa
   fig2.figures = fig("fig02_rt_vs_w.png");
   fig2.data = {"thresholds/fig02_rt_vs_w.csv"};
   fig2.numbers = closed_form_numbers([](const std::string& id) { return id == "Rt0" || starts_with(id, "Rt_w") || id == "Rt_pm10pct"; });
-  // R_t rises with w for every triad type (the paper's Fig. 2): checked on the curve itself.
-  bool rises = true;
-  for (std::size_t c = 1; c < w.columns.size(); ++c)
-    for (std::size_t r = 1; r < w.rows.size(); ++r)
-      if (std::isfinite(w.rows[r][c]) && std::isfinite(w.rows[r - 1][c]) && w.rows[r][c] + 1e-12 < w.rows[r - 1][c] &&
-          w.columns[c].find("SSS") != std::string::npos)
-        rises = false;
-  fig2.claims.push_back({"R_t of the SSS triad rises with w", rises, fmt::format("{} points of w in [0, 0.9]", w.rows.size())});
+  // The paper's Fig. 2: the mixed triads' thresholds lie between those of the extreme ones, at
+  // every w of the curve (the four are computed independently, triad by triad).
+  const auto col_w = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(w.columns.begin(), w.columns.end(), name) - w.columns.begin());
+  };
+  const std::size_t sss = col_w("SSS"), lll = col_w("LLL"), sll = col_w("SLL"), ssl = col_w("SSL");
+  std::size_t between = 0, compared = 0;
+  for (std::size_t r = 1; r < w.rows.size(); ++r) {
+    const auto& row = w.rows[r];
+    if (!std::isfinite(row[sss])) continue;
+    ++compared;
+    between += row[lll] <= row[sll] && row[sll] <= row[ssl] && row[ssl] <= row[sss];
+  }
+  fig2.claims.push_back({"SLL and SSL lie between LLL and SSS (LLL <= SLL <= SSL <= SSS) at every w > 0", between == compared,
+                         fmt::format("{} of {} points of w in (0, 0.9] with a finite SSS threshold", between, compared)});
 
   study::ReportSection fig8;
   fig8.id = "fig08";
@@ -92,19 +155,7 @@ std::vector<study::ReportSection> closed_form_sections(const std::filesystem::pa
   fig8.numbers = closed_form_numbers([](const std::string& id) {
     return starts_with(id, "Rt_overlap") || id == "sealing_overlap" || id == "overlap_limit_Rt7";
   });
-  const auto column = [](const study::Table& t, const std::string& name) {
-    for (std::size_t c = 0; c < t.columns.size(); ++c)
-      if (t.columns[c] == name) return c;
-    throw std::logic_error("reproduce: no column " + name);
-  };
-  const std::size_t rt = column(overlap, "Rt");
-  bool overlap_rises = true;
-  for (std::size_t r = 1; r < overlap.rows.size(); ++r)
-    if (std::isfinite(overlap.rows[r][rt]) && std::isfinite(overlap.rows[r - 1][rt]) &&
-        overlap.rows[r][rt] < overlap.rows[r - 1][rt])
-      overlap_rises = false;
-  fig8.claims.push_back({"R_t rises with delta/D until the throat seals", overlap_rises,
-                         fmt::format("{} points of delta/D", overlap.rows.size())});
+  // (No claim that R_t rises with delta/D: the curve is Eq. 7 itself, it could not fail.)
 
   study::ReportSection fig9;
   fig9.id = "fig09";
@@ -116,17 +167,19 @@ std::vector<study::ReportSection> closed_form_sections(const std::filesystem::pa
       "The paper's R_t = 9.84 at F = 6 N, E = 0.1 GPa is not reproduced by any convention for E* (poresift: 9.97; the "
       "paper's value is R_t at F = 5.78 N, probably read off its Fig. 9). Its 6.57 at E = 10 GPa needs E* = "
       "E/(2(1 - nu^2)) (its Eq. 9), not the E/(1 - nu^2) written under its Eq. 11 (docs/conventions.md).";
-  return {fig2, fig8, fig9};
+  return {fig2, fig8, fig9, size_distribution_section()};
 }
 
 // ---- the plan's cases: beds and fines runs, cached ----
 
 std::string number_text(double v) { return fmt::format("{:.17g}", v); }
 
-// One bed or fines run of the plan.
+// One bed or fines run of the plan: a case, or one further realisation of it (another bed seed
+// or release seed), named CASE.bedK.seedS / CASE.seedK.
 struct CaseRun {
   bool bed = true;
   std::string name;
+  std::string plan_case;  // the plan's case this run realises
   std::string label;
   std::filesystem::path entry;  // its cache directory
   std::size_t job = 0;          // index into the job list
@@ -137,10 +190,16 @@ struct CaseRun {
 
 struct Runs {
   std::vector<CaseRun> cases;
+  std::map<std::string, std::vector<std::size_t>> realisations;  // plan case -> its runs, the first the case's own
   const CaseRun* find(std::string_view name) const {
-    for (const auto& c : cases)
-      if (c.name == name) return &c;
-    return nullptr;
+    const auto it = realisations.find(std::string(name));
+    return it == realisations.end() ? nullptr : &cases[it->second.front()];
+  }
+  std::vector<const CaseRun*> all(std::string_view name) const {
+    std::vector<const CaseRun*> out;
+    if (const auto it = realisations.find(std::string(name)); it != realisations.end())
+      for (const std::size_t k : it->second) out.push_back(&cases[k]);
+    return out;
   }
 };
 
@@ -189,6 +248,16 @@ run::Outcome run_bed_case(const std::filesystem::path& entry, std::optional<std:
   return run::Outcome::finished;
 }
 
+// The bed's own material in the fine-bed pairs (Sec. 3: bed E, nu; the fines keep theirs).
+void apply_bed_material(const study::FinesCase& f, percolation::PercolationConfig& config, std::string& key) {
+  if (f.bed_youngs_Pa <= 0.0 && f.bed_poisson < 0.0) return;
+  config.bed_material = percolation::bed_material_from(
+      config.fine_material, f.bed_youngs_Pa > 0.0 ? std::optional<double>(f.bed_youngs_Pa) : std::nullopt,
+      f.bed_poisson >= 0.0 ? std::optional<double>(f.bed_poisson) : std::nullopt);
+  if (f.bed_youngs_Pa > 0.0) key += " --bed-youngs " + number_text(f.bed_youngs_Pa);
+  if (f.bed_poisson >= 0.0) key += " --bed-poisson " + number_text(f.bed_poisson);
+}
+
 // `poresift percolate --bed BED --out entry ...` in this process, likewise.
 run::Outcome run_fines_case(const std::filesystem::path& entry, const std::filesystem::path& bed_file,
                             percolation::PercolationConfig config, bool vtk, const run::StopToken& stop) {
@@ -207,21 +276,23 @@ run::Outcome run_fines_case(const std::filesystem::path& entry, const std::files
 
 // Every bed, then every fines run, with their cache entries; cached cases get no job. An entry's
 // key is the command line a case is (`bed --config recipe.toml ...`, `percolate --bed ...`), so
-// that entries stay valid across front ends.
+// that entries stay valid across front ends. A case's first realisation keeps the key it had
+// before realisations existed, so that caches stay valid too.
 Schedule schedule(const study::PaperPlan& plan, bool quick, const std::filesystem::path& cache_root, int threads) {
   const io::StudyCache cache(cache_root);
   Schedule s;
-  std::map<std::string, std::size_t> bed_index;  // case name -> runs.cases index
-  const auto add_job = [&](std::size_t case_index, std::vector<std::size_t> after,
-                           std::function<run::Outcome(const run::StopToken&)> work) {
-    CaseRun& c = s.runs.cases[case_index];
-    if (io::StudyCache::complete(c.entry)) {
-      c.cached = true;
-      c.job = kNoJob;
+  const auto add_case = [&](CaseRun c, std::vector<std::size_t> after, std::function<run::Outcome(const run::StopToken&)> work) {
+    const std::size_t index = s.runs.cases.size();
+    s.runs.realisations[c.plan_case].push_back(index);
+    s.runs.cases.push_back(std::move(c));
+    CaseRun& added = s.runs.cases.back();
+    if (io::StudyCache::complete(added.entry)) {
+      added.cached = true;
+      added.job = kNoJob;
       return;
     }
-    c.job = s.jobs.size();
-    s.jobs.push_back({case_index, std::move(after), std::move(work)});
+    added.job = s.jobs.size();
+    s.jobs.push_back({index, std::move(after), std::move(work)});
   };
   // Beds that grow their own packing first: the others name their entry's packing.csv.
   std::vector<const study::BedCase*> order;
@@ -230,63 +301,90 @@ Schedule schedule(const study::PaperPlan& plan, bool quick, const std::filesyste
   for (const auto& b : plan.beds)
     if (!b.packing_from.empty()) order.push_back(&b);
   for (const study::BedCase* b : order) {
-    std::filesystem::path packing;
-    std::vector<std::size_t> after;
-    if (!b->packing_from.empty()) {
-      const CaseRun& from = s.runs.cases[bed_index.at(b->packing_from)];
-      // Relative to the derived recipe, which lives in its own entry: the cache can be moved.
-      packing = std::filesystem::path("..") / from.entry.filename() / "packing.csv";
-      if (from.job != kNoJob) after.push_back(from.job);
+    // --quick: one realisation of every case (its numbers are indicative anyway; the suite runs it).
+    const std::size_t realisations = quick ? 1 : b->seeds;
+    for (std::size_t k = 0; k < realisations; ++k) {
+      std::filesystem::path packing;
+      std::vector<std::size_t> after;
+      if (!b->packing_from.empty()) {
+        const auto& from_runs = s.runs.realisations.at(b->packing_from);
+        const CaseRun& from = s.runs.cases[from_runs[std::min(k, from_runs.size() - 1)]];
+        // Relative to the derived recipe, which lives in its own entry: the cache can be moved.
+        packing = std::filesystem::path("..") / from.entry.filename() / "packing.csv";
+        if (from.job != kNoJob) after.push_back(from.job);
+      }
+      const std::string recipe = io::derived_bed_recipe(*b, packing, k);
+      std::string key = recipe + " bed --config recipe.toml --json --quiet";
+      if (quick) key += " --particles " + std::to_string(plan.quick.bed_particles);
+      CaseRun c;
+      c.bed = true;
+      c.plan_case = b->name;
+      c.name = k == 0 ? b->name : fmt::format("{}.seed{}", b->name, k + 1);
+      c.label = b->label;
+      c.entry = cache.entry(c.name, key);
+      const std::filesystem::path entry = c.entry;
+      io::write_file_atomically(entry / "recipe.toml", recipe);
+      const std::optional<std::size_t> particles = quick ? std::optional<std::size_t>(plan.quick.bed_particles) : std::nullopt;
+      add_case(std::move(c), after,
+               [entry, particles, threads](const run::StopToken& stop) { return run_bed_case(entry, particles, threads, stop); });
     }
-    const std::string recipe = io::derived_bed_recipe(*b, packing);
-    std::string key = recipe + " bed --config recipe.toml --json --quiet";
-    if (quick) key += " --particles " + std::to_string(plan.quick.bed_particles);
-    CaseRun c;
-    c.bed = true;
-    c.name = b->name;
-    c.label = b->label;
-    c.entry = cache.entry(b->name, key);
-    bed_index[b->name] = s.runs.cases.size();
-    s.runs.cases.push_back(c);
-    const std::filesystem::path entry = c.entry;
-    io::write_file_atomically(entry / "recipe.toml", recipe);
-    const std::optional<std::size_t> particles = quick ? std::optional<std::size_t>(plan.quick.bed_particles) : std::nullopt;
-    add_job(s.runs.cases.size() - 1, after,
-            [entry, particles, threads](const run::StopToken& stop) { return run_bed_case(entry, particles, threads, stop); });
   }
   for (const auto& f : plan.fines) {
-    // A copy: the push_back below may move the cases, and a reference would then dangle.
-    const CaseRun bed = s.runs.cases[bed_index.at(f.bed)];
-    const double time = quick ? f.time_s * plan.quick.time_factor : f.time_s;
-    const std::size_t n = quick ? std::min(f.fines, plan.quick.fines) : f.fines;
-    const std::filesystem::path bed_file = bed.entry / "bed.csv";
-    std::string key = bed.entry.filename().string() + " percolate --bed " + bed_file.string() + " --R " + number_text(f.R) +
-                      " --fines " + std::to_string(n) + " --time " + number_text(time) + " --snapshots " +
-                      number_text(time) + " --seed 1 --scheme " + f.scheme + " --json --quiet --no-plot";
-    if (quick) key += " --no-vtk";
-    if (f.dt_s > 0.0) key += " --dt " + number_text(f.dt_s);
     if (f.scheme != "synchronized" && f.scheme != "standard")
       throw std::invalid_argument(fmt::format("fines case {}: scheme '{}'; allowed: synchronized, standard", f.name, f.scheme));
-    percolation::PercolationConfig config;
-    config.R = f.R;
-    config.n_fines = n;
-    config.time_s = time;
-    config.snapshot_times_s = {time};
-    config.seed = 1;
-    config.scheme = f.scheme == "standard" ? contact::TangentialScheme::standard : contact::TangentialScheme::synchronized;
-    if (f.dt_s > 0.0) config.dt_s = f.dt_s;
-    config.threads = threads;
-    CaseRun c;
-    c.bed = false;
-    c.name = f.name;
-    c.label = f.label;
-    c.entry = cache.entry(f.name, key);
-    s.runs.cases.push_back(c);
-    const std::filesystem::path entry = c.entry;
-    add_job(s.runs.cases.size() - 1, bed.job != kNoJob ? std::vector<std::size_t>{bed.job} : std::vector<std::size_t>{},
-            [entry, bed_file, config, vtk = !quick](const run::StopToken& stop) {
-              return run_fines_case(entry, bed_file, config, vtk, stop);
-            });
+    const double time = quick ? f.time_s * plan.quick.time_factor : f.time_s;
+    const std::size_t n = quick ? std::min(f.fines, plan.quick.fines) : f.fines;
+    // Copies: the add_case below may move the cases, and a reference would then dangle.
+    const std::vector<std::size_t> beds = s.runs.realisations.at(f.bed);
+    for (std::size_t b = 0; b < beds.size(); ++b) {
+      const CaseRun bed = s.runs.cases[beds[b]];
+      const std::filesystem::path bed_file = bed.entry / "bed.csv";
+      for (std::size_t seed = 1; seed <= (quick ? 1 : f.seeds); ++seed) {
+        std::string key = bed.entry.filename().string() + " percolate --bed " + bed_file.string() + " --R " + number_text(f.R) +
+                          " --fines " + std::to_string(n) + " --time " + number_text(time) + " --snapshots " +
+                          number_text(time) + " --seed " + std::to_string(seed) + " --scheme " + f.scheme +
+                          " --json --quiet --no-plot";
+        if (quick) key += " --no-vtk";
+        if (f.dt_s > 0.0) key += " --dt " + number_text(f.dt_s);
+        percolation::PercolationConfig config;
+        config.R = f.R;
+        config.n_fines = n;
+        config.time_s = time;
+        config.snapshot_times_s = {time};
+        config.seed = seed;
+        config.scheme = f.scheme == "standard" ? contact::TangentialScheme::standard : contact::TangentialScheme::synchronized;
+        if (f.dt_s > 0.0) config.dt_s = f.dt_s;
+        if (f.trap_window_s > 0.0) {
+          config.trapping.window_s = f.trap_window_s;
+          key += " --trap-window " + number_text(f.trap_window_s);
+        }
+        if (f.trap_displacement_over_D > 0.0) {
+          config.trapping.displacement_over_D = f.trap_displacement_over_D;
+          key += " --trap-displacement " + number_text(f.trap_displacement_over_D);
+        }
+        if (f.layer_over_D > 0.0) {
+          config.release_layer_over_D = f.layer_over_D;
+          key += " --layer " + number_text(f.layer_over_D);
+        }
+        if (!f.limit_force) {
+          config.limit_force = false;
+          key += " --no-limit-force";
+        }
+        apply_bed_material(f, config, key);
+        config.threads = threads;
+        CaseRun c;
+        c.bed = false;
+        c.plan_case = f.name;
+        c.name = b == 0 && seed == 1 ? f.name : fmt::format("{}.bed{}.seed{}", f.name, b + 1, seed);
+        c.label = f.label;
+        c.entry = cache.entry(c.name, key);
+        const std::filesystem::path entry = c.entry;
+        add_case(std::move(c), bed.job != kNoJob ? std::vector<std::size_t>{bed.job} : std::vector<std::size_t>{},
+                 [entry, bed_file, config, vtk = !quick](const run::StopToken& stop) {
+                   return run_fines_case(entry, bed_file, config, vtk, stop);
+                 });
+      }
+    }
   }
   return s;
 }
@@ -405,54 +503,52 @@ class Quantities {
  public:
   explicit Quantities(const Runs& runs) : runs_(runs) {}
 
+  // A case's quantity: the mean over its realisations (bed seeds x release seeds).
   std::optional<double> operator()(std::string_view reference) const {
+    const std::vector<double> v = replicates(reference);
+    if (v.empty()) return std::nullopt;
+    double sum = 0.0;
+    for (const double x : v) sum += x;
+    return sum / static_cast<double>(v.size());
+  }
+
+  // The quantity of every realisation of the case, in order (empty when it cannot be had).
+  std::vector<double> replicates(std::string_view reference) const {
     const study::Reference r = study::split_reference(reference);
-    const CaseRun* c = runs_.find(r.case_name);
-    if (c == nullptr) return std::nullopt;
-    const io::FlatJson& j = c->summary;
-    if (!c->bed) {
-      if (r.quantity == "normal_preferred") return j.text("depth_distribution.preferred") == "normal" ? 1.0 : 0.0;
-      return j.number(r.quantity);
+    const std::vector<const CaseRun*> runs = runs_.all(r.case_name);
+    std::vector<double> out;
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const std::optional<double> v = value(*runs[k], k, r);
+      if (!v) return {};
+      out.push_back(*v);
     }
-    if (r.quantity == "stress_zz") return j.number("stress.2.2");
-    if (r.quantity == "full_passage_R" || r.quantity == "R_at_Pp_0999") {
-      // Closed throats: P_p never reaches 1 (JSON null for +inf).
-      const std::string key = "throats." + r.quantity;
-      if (j.is_null(key)) return std::numeric_limits<double>::infinity();
-      return j.number(key);
-    }
-    if (r.quantity.rfind("freq_", 0) == 0) return j.number("throats.configuration_frequencies." + r.quantity.substr(5));
-    if (r.quantity == "Pp") return passing(*c).at(std::stod(r.argument));
-    if (r.quantity == "Pp_maxdiff") {
-      const CaseRun* other = runs_.find(r.argument);
-      if (other == nullptr) return std::nullopt;
-      const Curve& a = passing(*c);
-      const Curve& b = passing(*other);
-      double worst = 0.0;
-      for (std::size_t k = 0; k < a.x.size(); ++k) worst = std::max(worst, std::abs(a.y[k] - b.at(a.x[k])));
-      return worst;
-    }
-    if (r.quantity == "median_overlap" || r.quantity == "overlap_fraction_above") {
-      // From the PDF's bins: the resolution of a bin (1/50 of the largest overlap).
-      const Curve counts = read_columns(c->entry / "overlap_pdf.csv", "overlap_over_D", "count");
-      double total = 0.0;
-      for (const double n : counts.y) total += n;
-      if (total <= 0.0) return std::nullopt;
-      if (r.quantity == "overlap_fraction_above") {
-        const double x = std::stod(r.argument);
-        double above = 0.0;
-        for (std::size_t k = 0; k < counts.x.size(); ++k)
-          if (counts.x[k] > x) above += counts.y[k];
-        return above / total;
-      }
-      double below = 0.0;
-      for (std::size_t k = 0; k < counts.x.size(); ++k) {
-        below += counts.y[k];
-        if (below >= 0.5 * total) return counts.x[k];
-      }
-      return counts.x.back();
-    }
-    return j.number(r.quantity);
+    return out;
+  }
+
+  // Ours' 95 % interval: Wilson's for a fraction of fines (pooled over the realisations) or of
+  // throats (P_p: the throats are not independent, so this is a lower bound on the error; the
+  // spread over bed seeds shows the rest); the range over realisations otherwise.
+  study::Interval interval(std::string_view reference) const {
+    const study::Reference r = study::split_reference(reference);
+    const std::vector<const CaseRun*> runs = runs_.all(r.case_name);
+    if (runs.empty()) return {};
+    const std::optional<double> mean = (*this)(reference);
+    if (!mean) return {};
+    const auto total = [&](const char* key) {
+      double n = 0.0;
+      for (const CaseRun* c : runs) n += c->summary.number(key).value_or(0.0);
+      return n;
+    };
+    if (!runs.front()->bed && (r.quantity == "trapped_fraction" || r.quantity == "passed_fraction"))
+      return study::wilson_interval(*mean, total("n_fines"), "fines");
+    if (runs.front()->bed && r.quantity == "Pp") return study::wilson_interval(*mean, total("throats.n_throats"), "throats");
+    const std::vector<double> v = replicates(reference);
+    study::Interval i;
+    if (v.size() < 2) return i;
+    i.lo = *std::min_element(v.begin(), v.end());
+    i.hi = *std::max_element(v.begin(), v.end());
+    i.basis = fmt::format("range over {} {}", v.size(), runs.front()->bed ? "bed seeds" : "seeds");
+    return i;
   }
 
   const Curve& passing(const CaseRun& c) const {
@@ -462,6 +558,70 @@ class Quantities {
   }
 
  private:
+  // One realisation's value; `k`: its index (a Pp_maxdiff compares realisations of equal index).
+  std::optional<double> value(const CaseRun& c, std::size_t k, const study::Reference& r) const {
+    const io::FlatJson& j = c.summary;
+    if (!c.bed) {
+      if (r.quantity == "normal_preferred") return j.text("depth_distribution.preferred") == "normal" ? 1.0 : 0.0;
+      return j.number(r.quantity);
+    }
+    if (r.quantity == "stress_zz") return j.number("stress.2.2");
+    if (r.quantity == "n_throats") return j.number("throats.n_throats");
+    if (r.quantity == "full_passage_R" || r.quantity == "R_at_Pp_0999" || r.quantity == "R_at_Pp_09999") {
+      // Closed throats: P_p never reaches 1 (JSON null for +inf).
+      const std::string key = "throats." + r.quantity;
+      if (j.is_null(key)) return std::numeric_limits<double>::infinity();
+      return j.number(key);
+    }
+    if (r.quantity == "Rt_mean_overlap") {
+      const std::optional<double> overlap = j.number("mean_overlap");
+      if (!overlap) return std::nullopt;
+      return thresholds::rt_of_overlap(*overlap);
+    }
+    if (r.quantity.rfind("freq_", 0) == 0) return j.number("throats.configuration_frequencies." + r.quantity.substr(5));
+    if (r.quantity == "Pp") return passing(c).at(std::stod(r.argument));
+    if (r.quantity == "Pp_maxdiff") {
+      const std::vector<const CaseRun*> others = runs_.all(r.argument);
+      if (others.empty()) return std::nullopt;
+      const Curve& a = passing(c);
+      const Curve& b = passing(*others[std::min(k, others.size() - 1)]);
+      double worst = 0.0;
+      for (std::size_t i = 0; i < a.x.size(); ++i) worst = std::max(worst, std::abs(a.y[i] - b.at(a.x[i])));
+      return worst;
+    }
+    if (r.quantity == "median_overlap" || r.quantity == "overlap_fraction_above" || r.quantity == "overlap_cv") {
+      // From the PDF's bins: the resolution of a bin (1/50 of the largest overlap).
+      const Curve counts = read_columns(c.entry / "overlap_pdf.csv", "overlap_over_D", "count");
+      double total = 0.0;
+      for (const double n : counts.y) total += n;
+      if (total <= 0.0) return std::nullopt;
+      if (r.quantity == "overlap_fraction_above") {
+        const double x = std::stod(r.argument);
+        double above = 0.0;
+        for (std::size_t i = 0; i < counts.x.size(); ++i)
+          if (counts.x[i] > x) above += counts.y[i];
+        return above / total;
+      }
+      if (r.quantity == "overlap_cv") {
+        double m1 = 0.0, m2 = 0.0;
+        for (std::size_t i = 0; i < counts.x.size(); ++i) {
+          m1 += counts.y[i] * counts.x[i];
+          m2 += counts.y[i] * counts.x[i] * counts.x[i];
+        }
+        m1 /= total;
+        m2 /= total;
+        return m1 > 0.0 ? std::sqrt(std::max(0.0, m2 - m1 * m1)) / m1 : std::numeric_limits<double>::quiet_NaN();
+      }
+      double below = 0.0;
+      for (std::size_t i = 0; i < counts.x.size(); ++i) {
+        below += counts.y[i];
+        if (below >= 0.5 * total) return counts.x[i];
+      }
+      return counts.x.back();
+    }
+    return j.number(r.quantity);
+  }
+
   const Runs& runs_;
   mutable std::map<std::string, Curve> passing_;
 };
@@ -570,6 +730,16 @@ std::vector<io::FigureManifest> section_data(const study::SectionSpec& sec, cons
   return figures;
 }
 
+// The single reference an expression is, e.g. "{settled-w0:Pp(6)}" (empty when it is more).
+std::string sole_reference(const std::string& expression) {
+  const std::vector<std::string> refs = study::references(expression);
+  if (refs.size() != 1) return {};
+  std::string trimmed;
+  for (const char c : expression)
+    if (c != ' ') trimmed += c;
+  return trimmed == "{" + refs.front() + "}" ? refs.front() : std::string{};
+}
+
 study::ReportSection evaluate_section(const study::SectionSpec& sec, const Quantities& q) {
   study::ReportSection out;
   out.id = sec.id;
@@ -581,17 +751,39 @@ study::ReportSection evaluate_section(const study::SectionSpec& sec, const Quant
     r.quantity = n.quantity;
     r.paper = n.paper;
     r.tolerance = n.tolerance;
+    r.tolerance_reason = n.tolerance_reason;
     r.unit = n.unit;
     r.note = n.note;
+    r.origin = n.check ? study::Origin::check : study::Origin::paper;
+    if (!n.not_compared.empty()) {
+      r.note = "not compared: " + n.not_compared + (n.note.empty() ? "" : ". " + n.note);
+      out.numbers.push_back(std::move(r));
+      continue;
+    }
     try {
       r.ours = study::evaluate_expression(n.expression, lookup);
+      if (const std::string ref = sole_reference(n.expression); !ref.empty()) {
+        r.interval = q.interval(ref);
+        if (const std::vector<double> v = q.replicates(ref); v.size() > 1) r.replicates = v;
+      }
     } catch (const std::exception& e) {
       r.note = fmt::format("not computed: {}. {}", e.what(), n.note);
+    }
+    for (const auto& a : n.alternatives) {
+      study::Alternative alt;
+      alt.label = a.label;
+      try {
+        alt.value = study::evaluate_expression(a.expression, lookup);
+        if (const std::string ref = sole_reference(a.expression); !ref.empty()) alt.interval = q.interval(ref);
+      } catch (const std::exception&) {
+        // NaN: shown as not computed.
+      }
+      r.alternatives.push_back(std::move(alt));
     }
     out.numbers.push_back(std::move(r));
   }
   for (const auto& c : sec.claims) {
-    study::ReportClaim r{c.claim, true, {}};
+    study::ReportClaim r{c.claim, true, {}, c.check ? study::Origin::check : study::Origin::paper};
     for (const auto& cond : c.conditions) {
       try {
         const study::ConditionResult cr = study::evaluate_condition(cond, lookup);
@@ -665,7 +857,7 @@ run::Outcome ReproduceRun::run(const run::ProgressCallback& progress, const run:
     double wall = 0.0;
     for (const auto& c : s.runs.cases) {
       bool used = false;
-      for (const auto& f : sec.figures) used = used || std::find(f.cases.begin(), f.cases.end(), c.name) != f.cases.end();
+      for (const auto& f : sec.figures) used = used || std::find(f.cases.begin(), f.cases.end(), c.plan_case) != f.cases.end();
       if (!used) continue;
       cached = cached && c.cached;
       wall += c.wall_time_s;

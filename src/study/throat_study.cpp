@@ -66,6 +66,7 @@ ThroatStudy run_throat_study(const bed::Bed& bed, const ThroatStudyOptions& opti
   s.Pp = pp.at(s.R);
   s.full_passage_R = pp.full_passage_R();
   s.R_at_Pp_0999 = pp.R_at(0.999);
+  s.R_at_Pp_09999 = pp.R_at(0.9999);
   s.closed_throats = pp.closed();
   s.configuration_frequencies = throats::configuration_frequencies(a);
   for (const auto& t : a.throats) {

@@ -14,11 +14,10 @@ from cli_common import run, start
 
 # Claims the reduced-size run must confirm (the list): section id -> claim text.
 REQUIRED_CLAIMS = {
-    "fig02": "R_t of the SSS triad rises with w",
+    "fig02": "SLL and SSL lie between LLL and SSS (LLL <= SLL <= SSL <= SSS) at every w > 0",
     "fig03": "the trapped fraction falls as R rises (w = 0, 0.2, 0.3)",
     "fig04": "monodisperse bed: P_p(R = 6) < 1 = P_p(R = 7)",
-    "fig08": "R_t rises with delta/D until the throat seals",
-    "fig14": "the mean overlap is the same for the same E/P (within 5 %)",
+    "fig12": "Hertz scaling: ten times the pressure gives 10^(2/3) times the overlap (log10 ratio 0.667 +- 0.1)",
 }
 
 
@@ -53,12 +52,12 @@ class Reproduce(unittest.TestCase):
             first_run_s = time.time() - t0
             with open(os.path.join(out, "report.json")) as f:
                 rep = json.load(f)
-            for key in ("numbers_agree", "numbers_differ", "claims_hold", "claims_fail"):
+            for key in ("numbers_agree", "numbers_differ", "claims_hold", "claims_fail", "checks_hold", "checks_fail"):
                 self.assertEqual(rep["totals"][key], j[key], key)
             self.assertGreater(j["numbers_agree"] + j["numbers_differ"], 60)
             sections = {s["id"]: s for s in rep["sections"]}
             for fig in ("fig02", "fig03", "fig04", "fig05", "fig06", "fig07", "fig08", "fig09", "fig11", "fig12",
-                        "fig13", "fig14"):
+                        "fig13", "fig14", "sec21", "sec3", "sens"):
                 self.assertIn(fig, sections)
                 for png in sections[fig]["figures"]:
                     self.assertGreater(os.path.getsize(os.path.join(out, png)), 1000, png)

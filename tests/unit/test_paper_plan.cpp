@@ -199,6 +199,45 @@ TEST(PaperPlanToml, DerivedRecipeCarriesOverridesAndThePacking) {
   EXPECT_THROW(io::derived_bed_recipe(bad, ""), io::InputError);
 }
 
+// Realisations, our own checks, other readings, and a paper number that cannot be compared.
+TEST(PaperPlanToml, ReadsSeedsChecksReadingsAndUncomparableNumbers) {
+  std::string text = plan_text(kPlan);
+  text = edit(text, "packing_from = \"ls-a\"", "packing_from = \"ls-a\"\nseeds = 2");
+  text = edit(text, "time = 1.25", "time = 1.25\nseeds = 3\ntrap_window = 0.2\nlimit_force = false\nbed_youngs = 1e9\nbed_poisson = 0.3");
+  text = edit(text, "tolerance = 0.1", "tolerance = 0.1\ntolerance_reason = \"why\"\ncheck = true\n"
+                                       "also = { \"servo force\" = \"{ls-b:Pp(7)}\" }\n"
+                                       "[[section.number]]\nquantity = \"u\"\npaper = 3\nnot_compared = \"no counterpart\"");
+  text = edit(text, "claim = \"c\"", "claim = \"c\"\ncheck = true");
+  const study::PaperPlan p = io::parse_paper_plan(text, "plan.toml");
+  EXPECT_EQ(p.beds[0].seeds, 1u);
+  EXPECT_EQ(p.beds[1].seeds, 2u);
+  EXPECT_EQ(p.fines[0].seeds, 3u);
+  EXPECT_DOUBLE_EQ(p.fines[0].trap_window_s, 0.2);
+  EXPECT_FALSE(p.fines[0].limit_force);
+  EXPECT_DOUBLE_EQ(p.fines[0].bed_youngs_Pa, 1e9);
+  EXPECT_DOUBLE_EQ(p.fines[0].bed_poisson, 0.3);
+  const auto& numbers = p.sections[0].numbers;
+  ASSERT_EQ(numbers.size(), 2u);
+  EXPECT_TRUE(numbers[0].check);
+  EXPECT_EQ(numbers[0].tolerance_reason, "why");
+  ASSERT_EQ(numbers[0].alternatives.size(), 1u);
+  EXPECT_EQ(numbers[0].alternatives[0].label, "servo force");
+  EXPECT_EQ(numbers[1].not_compared, "no counterpart");
+  EXPECT_TRUE(numbers[1].expression.empty());
+  EXPECT_TRUE(p.sections[0].claims[0].check);
+  // A reading is checked like ours; a number that cannot be compared has nothing to compute.
+  EXPECT_NE(plan_error(edit(text, "{ls-b:Pp(7)}", "{ls-z:Pp(7)}")).message.find("no bed or fines case is named 'ls-z'"),
+            std::string::npos);
+  EXPECT_NE(plan_error(edit(text, "not_compared = \"no counterpart\"", "not_compared = \"x\"\nours = \"1\"")).message.find(
+                "has no 'ours'"),
+            std::string::npos);
+  EXPECT_NE(plan_error(edit(text, "limit_force = false", "limit_force = 0")).message.find("true or false"), std::string::npos);
+  // A further realisation of a bed: its seed is the recipe's plus the offset.
+  const packing::BedRecipe second = io::parse_bed_config(io::derived_bed_recipe(p.beds[1], "p.csv", 1), "/cache/r.toml");
+  const packing::BedRecipe first = io::parse_bed_config(io::derived_bed_recipe(p.beds[1], "p.csv"), "/cache/r.toml");
+  EXPECT_EQ(second.seed(), first.seed() + 1);
+}
+
 TEST(PaperPlanToml, TheShippedPlanIsValid) {
   const study::PaperPlan p = io::read_paper_plan(std::filesystem::path(PORESIFT_SOURCE_DIR) / "studies/paper.toml");
   EXPECT_GE(p.beds.size(), 21u);

@@ -66,8 +66,9 @@ TEST(ReproduceOutput, SummaryNamesTheReportAndTheTotals) {
   s.cases_cached = 2;
   s.totals.numbers_agree = 7;
   s.totals.claims_fail = 1;
+  s.totals.checks_hold = 4;
   s.wall_time_s = 2.5;
   EXPECT_EQ(io::reproduce_summary_json(s, -1),
-            R"({"cases":5,"cases_cached":2,"claims_fail":1,"claims_hold":0,"numbers_agree":7,"numbers_differ":0,)"
+            R"({"cases":5,"cases_cached":2,"checks_fail":0,"checks_hold":4,"claims_fail":1,"claims_hold":0,"numbers_agree":7,"numbers_differ":0,)"
             R"("numbers_not_compared":0,"out":"out","quick":true,"report":"out/report.md","sections":3,"wall_time_s":2.5})");
 }

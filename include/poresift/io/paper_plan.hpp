@@ -45,6 +45,7 @@
 //   [[section.claim]]              # a qualitative statement
 //   claim = "..."                  # (required)
 //   holds = ["{a:Pp(6)} < 1"]      # (required) conditions, all must hold
+#include <cstdint>
 #include <filesystem>
 #include <string_view>
 
@@ -59,7 +60,8 @@ study::PaperPlan parse_paper_plan(std::string_view text, const std::filesystem::
 // The TOML text of a bed case's recipe with its overrides applied, and with `packing` (when not
 // empty) as compression.packing: what `poresift reproduce` hands to `poresift bed`. InputError
 // (the recipe's file and line) when the recipe cannot be read or an override names a key whose
-// table the recipe lacks.
-std::string derived_bed_recipe(const study::BedCase& bed, const std::filesystem::path& packing);
+// table the recipe lacks. seed_offset > 0 (a further realisation of the case): [bed] seed, after
+// the overrides, plus this.
+std::string derived_bed_recipe(const study::BedCase& bed, const std::filesystem::path& packing, std::uint64_t seed_offset = 0);
 
 }  // namespace poresift::io

@@ -26,7 +26,7 @@ namespace poresift::reproduce {
 struct ReproduceConfig {
   study::PaperPlan plan;      // io::read_paper_plan
   std::filesystem::path out;  // the report and the sections' data; the cache in out/cache (out/cache-quick)
-  bool quick = false;         // every bed at plan.quick.bed_particles, every fines run at plan.quick.fines
+  bool quick = false;         // every bed at plan.quick.bed_particles, every fines run at plan.quick.fines, one realisation each
   std::size_t jobs = 0;       // cases at a time (0: one per hardware thread); each gets the threads left
   bool figures = true;        // the report names the figures and figures.json is written (false: data only)
   // With figures: draws them before the report embeds them (the front end runs the plot scripts:

@@ -32,6 +32,10 @@ struct BedCase {
   std::filesystem::path recipe;
   std::map<std::string, double> overrides;
   std::string packing_from;  // a BedCase name, or empty
+  // Realisations: seed k = 1..seeds of the recipe's [bed] seed (the first is the recipe's own).
+  // A quantity of the case is the mean over them; the report lists each. A case with
+  // packing_from takes the packing of the realisation with the same index.
+  std::size_t seeds = 1;
 };
 
 // Fines released above a case's bed (`poresift percolate`).
@@ -44,6 +48,16 @@ struct FinesCase {
   std::size_t fines = 5000;
   std::string scheme = "synchronized";  // or "standard"
   double dt_s = 0.0;                    // 0: percolate's default (the paper's 5e-6 s)
+  // Release seeds 1..seeds on every realisation of the bed: seeds x bed seeds runs, pooled.
+  std::size_t seeds = 1;
+  // What the sensitivity study varies (0 / unset: percolate's defaults).
+  double trap_window_s = 0.0;
+  double trap_displacement_over_D = 0.0;
+  double layer_over_D = 0.0;
+  bool limit_force = true;
+  // The bed's own material in the fine-bed pairs (0: the fines' material, as in Sec. 2).
+  double bed_youngs_Pa = 0.0;
+  double bed_poisson = -1.0;  // < 0: the fines'
 };
 
 enum class FigureKind {
@@ -61,18 +75,28 @@ struct FigureSpec {
   std::string title;
 };
 
+struct AlternativeSpec {
+  std::string label;
+  std::string expression;
+};
+
 struct NumberSpec {
   std::string quantity;
-  std::string expression;  // ours
+  std::string expression;  // ours; empty with `not_compared`
   double paper = 0.0;
   double tolerance = 0.0;
+  std::string tolerance_reason;
   std::string unit;
   std::string note;
+  std::string not_compared;  // why the paper's number has no counterpart here (then no expression)
+  bool check = false;        // our own consistency check, not a number of the paper
+  std::vector<AlternativeSpec> alternatives;  // other readings, shown beside ours
 };
 
 struct ClaimSpec {
   std::string claim;
   std::vector<std::string> conditions;  // all must hold
+  bool check = false;  // our own consistency check, not a claim of the paper
 };
 
 struct SectionSpec {
@@ -106,21 +130,23 @@ struct PaperPlan {
 // The quantities a reference may name (the runner computes them; docs/reproduce.md defines them).
 // A bed case: packing_fraction, height (D), mean_overlap, max_overlap, median_overlap (delta/D of
 // pair contacts), coordination, wall_pressure, stress_zz (Pa), pressure (applied, Pa),
-// full_passage_R, R_at_Pp_0999, freq_LLL, freq_SLL, freq_SSL, freq_SSS, n_particles,
+// full_passage_R, R_at_Pp_0999, R_at_Pp_09999, n_throats, Rt_mean_overlap (Eq. 7 at the mean
+// overlap), overlap_cv (std/mean of the pair overlaps), freq_LLL, freq_SLL, freq_SSL, freq_SSS, n_particles,
 // force_balance_overlap, force_balance_overlap_trace (compressed beds: the estimates of
 // packing/compression.hpp with the wall's P and with the measured mean stress tr(sigma)/3), and with an
 // argument: Pp(R), overlap_fraction_above(delta/D), Pp_maxdiff(OTHER BED CASE) (the largest
 // |P_p - P_p'| over R in [2, 16]).
 // A fines case: trapped_fraction, passed_fraction, mean_depth (D below the free surface),
-// mean_percolation_velocity, mean_descent_velocity (m/s), normal_preferred (1 when the depth
+// mean_percolation_velocity, mean_descent_velocity (m/s), at_rest_fraction, slow_fraction, normal_preferred (1 when the depth
 // distribution fits a normal better than a log-normal, else 0), fine_steps_per_second, n_fines.
 inline constexpr std::string_view kBedQuantities[] = {
     "packing_fraction", "height", "mean_overlap", "max_overlap", "median_overlap", "coordination", "wall_pressure",
-    "stress_zz", "pressure", "full_passage_R", "R_at_Pp_0999", "freq_LLL", "freq_SLL", "freq_SSL", "freq_SSS",
+    "stress_zz", "pressure", "full_passage_R", "R_at_Pp_0999", "R_at_Pp_09999", "n_throats", "Rt_mean_overlap",
+    "overlap_cv", "freq_LLL", "freq_SLL", "freq_SSL", "freq_SSS",
     "n_particles", "force_balance_overlap", "force_balance_overlap_trace", "Pp", "overlap_fraction_above", "Pp_maxdiff"};
 inline constexpr std::string_view kFinesQuantities[] = {
     "trapped_fraction", "passed_fraction", "mean_depth", "mean_percolation_velocity", "mean_descent_velocity",
-    "normal_preferred", "fine_steps_per_second", "n_fines"};
+    "normal_preferred", "fine_steps_per_second", "n_fines", "at_rest_fraction", "slow_fraction"};
 
 // A reference split: CASE, QUANTITY and the argument inside (...) (empty without one).
 struct Reference {

@@ -36,6 +36,7 @@ struct ThroatStudy {
   std::vector<double> Pp;
   double full_passage_R = 0.0;  // P_p = 1 for R above it; +inf when any throat is closed
   double R_at_Pp_0999 = 0.0;
+  double R_at_Pp_09999 = 0.0;  // beside the strict maximum: the narrowest throat of ~1e5 grows with the sample
   std::size_t closed_throats = 0;
   std::array<double, 4> configuration_frequencies{};  // LLL, SLL, SSL, SSS
   std::array<std::size_t, 3> kinds{};                  // apollonius, edge, clipped
