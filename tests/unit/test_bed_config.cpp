@@ -147,7 +147,14 @@ TEST(BedConfig, EveryPaperRecipeParses) {
       EXPECT_EQ(c.compression.distribution.diameter_m, 4e-3);
     } else {
       EXPECT_EQ(c.protocol, packing::BedProtocol::settling);
-      EXPECT_EQ(c.settling.particles, 15000u);
+      // The polydisperse beds have the paper's 15,000 spheres; the bidisperse ones its 32 D height
+      // (N follows from c_s: more small spheres, more of them).
+      if (stem.rfind("bidisperse-", 0) == 0) {
+        EXPECT_GT(c.settling.particles, 10000u);
+        EXPECT_LT(c.settling.particles, 28000u);
+      } else {
+        EXPECT_EQ(c.settling.particles, 15000u);
+      }
       EXPECT_EQ(c.settling.side_x_over_D, 20.0);
       EXPECT_EQ(c.settling.distribution.diameter_m, 5e-3);
     }
