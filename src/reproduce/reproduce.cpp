@@ -11,6 +11,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -730,6 +731,26 @@ std::vector<io::FigureManifest> section_data(const study::SectionSpec& sec, cons
   return figures;
 }
 
+std::set<std::string> section_cases(const study::SectionSpec& sec) {
+  std::set<std::string> cases;
+  for (const auto& f : sec.figures) cases.insert(f.cases.begin(), f.cases.end());
+  const auto add = [&](const std::string& text) {
+    if (text.empty()) return;
+    for (const auto& ref : study::references(text)) {
+      const study::Reference r = study::split_reference(ref);
+      cases.insert(r.case_name);
+      if (r.quantity == "Pp_maxdiff") cases.insert(r.argument);
+    }
+  };
+  for (const auto& n : sec.numbers) {
+    add(n.expression);
+    for (const auto& a : n.alternatives) add(a.expression);
+  }
+  for (const auto& c : sec.claims)
+    for (const auto& cond : c.conditions) add(cond);
+  return cases;
+}
+
 // The single reference an expression is, e.g. "{settled-w0:Pp(6)}" (empty when it is more).
 std::string sole_reference(const std::string& expression) {
   const std::vector<std::string> refs = study::references(expression);
@@ -853,12 +874,13 @@ run::Outcome ReproduceRun::run(const run::ProgressCallback& progress, const run:
     study::ReportSection out = evaluate_section(sec, q);
     for (auto& f : section_data(sec, s.runs, q, dir, out)) manifest.push_back(std::move(f));
     if (!o.figures) out.figures.clear();
-    bool cached = true;
+    // The cases a section rests on: its figures' and those its numbers and claims name (a section
+    // without figures, e.g. the sensitivity study, is no less made of runs).
+    std::set<std::string> used = section_cases(sec);
+    bool cached = !used.empty();
     double wall = 0.0;
     for (const auto& c : s.runs.cases) {
-      bool used = false;
-      for (const auto& f : sec.figures) used = used || std::find(f.cases.begin(), f.cases.end(), c.plan_case) != f.cases.end();
-      if (!used) continue;
+      if (used.count(c.plan_case) == 0) continue;
       cached = cached && c.cached;
       wall += c.wall_time_s;
     }
