@@ -70,6 +70,24 @@ std::vector<const Row*> of_origin(const std::vector<Row>& rows, study::Origin or
   return out;
 }
 
+// A section's tables in one layout for every format: the paper's numbers and claims, then our own
+// checks under `checks_intro`; `numbers` and `claims` write one table each.
+template <class NumbersTable, class ClaimsTable>
+std::string section_tables(const study::ReportSection& s, NumbersTable numbers, ClaimsTable claims, const std::string& checks_intro) {
+  std::string out;
+  if (const auto rows = of_origin(s.numbers, study::Origin::paper); !rows.empty()) out += numbers(rows);
+  if (const auto rows = of_origin(s.claims, study::Origin::paper); !rows.empty()) out += claims(rows);
+  const auto check_numbers = of_origin(s.numbers, study::Origin::check);
+  const auto check_claims = of_origin(s.claims, study::Origin::check);
+  if (check_numbers.empty() && check_claims.empty()) return out;
+  out += checks_intro;
+  if (!check_numbers.empty()) out += numbers(check_numbers);
+  if (!check_claims.empty()) out += claims(check_claims);
+  return out;
+}
+
+constexpr const char* kChecksIntro = "Our own checks (not the paper's numbers or claims; not counted in the headline):";
+
 std::string headline(const study::ReportTotals& t) {
   return fmt::format("The paper's numbers: {} agree with ours within their stated tolerance, {} differ, {} cannot be compared "
                      "(each row says why). The paper's claims: {} hold, {} fail. Our own consistency checks, not counted "
@@ -173,15 +191,7 @@ std::string markdown(const study::Report& r) {
   for (const auto& s : r.sections) {
     md += fmt::format("\n<a id=\"{}\"></a>\n## {}\n\n", s.id, s.title);
     for (const auto& fig : s.figures) md += fmt::format("![{}]({})\n\n", fig, fig);
-    if (const auto rows = of_origin(s.numbers, study::Origin::paper); !rows.empty()) md += markdown_numbers(rows);
-    if (const auto rows = of_origin(s.claims, study::Origin::paper); !rows.empty()) md += markdown_claims(rows);
-    const auto check_numbers = of_origin(s.numbers, study::Origin::check);
-    const auto check_claims = of_origin(s.claims, study::Origin::check);
-    if (!check_numbers.empty() || !check_claims.empty()) {
-      md += "Our own checks (not the paper's numbers or claims; not counted in the headline):\n\n";
-      if (!check_numbers.empty()) md += markdown_numbers(check_numbers);
-      if (!check_claims.empty()) md += markdown_claims(check_claims);
-    }
+    md += section_tables(s, markdown_numbers, markdown_claims, std::string(kChecksIntro) + "\n\n");
     if (!s.discussion.empty()) md += s.discussion + "\n\n";
     if (!s.data.empty()) {
       md += "Data:";
@@ -230,15 +240,7 @@ std::string html(const std::filesystem::path& dir, const study::Report& r) {
       if (bytes.empty()) h += "<p>(figure " + html_escape(fig) + " missing)</p>\n";
       else h += "<p><img alt=\"" + html_escape(fig) + "\" src=\"data:image/png;base64," + base64(bytes) + "\"></p>\n";
     }
-    if (const auto rows = of_origin(s.numbers, study::Origin::paper); !rows.empty()) h += html_numbers(rows);
-    if (const auto rows = of_origin(s.claims, study::Origin::paper); !rows.empty()) h += html_claims(rows);
-    const auto check_numbers = of_origin(s.numbers, study::Origin::check);
-    const auto check_claims = of_origin(s.claims, study::Origin::check);
-    if (!check_numbers.empty() || !check_claims.empty()) {
-      h += "<p>Our own checks (not the paper's numbers or claims; not counted in the headline):</p>\n";
-      if (!check_numbers.empty()) h += html_numbers(check_numbers);
-      if (!check_claims.empty()) h += html_claims(check_claims);
-    }
+    h += section_tables(s, html_numbers, html_claims, std::string("<p>") + kChecksIntro + "</p>\n");
     if (!s.discussion.empty()) h += "<p>" + html_escape(s.discussion) + "</p>\n";
   }
   return h + "</body></html>\n";
@@ -266,13 +268,12 @@ std::string json(const study::Report& r) {
     for (std::size_t k = 0; k < s.numbers.size(); ++k) {
       const auto& n = s.numbers[k];
       std::string replicates = "[";
-      for (std::size_t i = 0; i < n.replicates.size(); ++i) replicates += (i ? ", " : "") + json_number(n.replicates[i]);
+      for (const double v : n.replicates) replicates += (replicates.size() > 1 ? ", " : "") + json_number(v);
       replicates += "]";
       std::string alternatives = "[";
-      for (std::size_t i = 0; i < n.alternatives.size(); ++i)
-        alternatives += fmt::format("{}{{\"label\": {}, \"value\": {}, \"interval\": [{}, {}]}}", i ? ", " : "",
-                                    json_string(n.alternatives[i].label), json_number(n.alternatives[i].value),
-                                    json_number(n.alternatives[i].interval.lo), json_number(n.alternatives[i].interval.hi));
+      for (const auto& a : n.alternatives)
+        alternatives += fmt::format("{}{{\"label\": {}, \"value\": {}, \"interval\": [{}, {}]}}", alternatives.size() > 1 ? ", " : "",
+                                    json_string(a.label), json_number(a.value), json_number(a.interval.lo), json_number(a.interval.hi));
       alternatives += "]";
       j += fmt::format("{}\n        {{\"quantity\": {}, \"origin\": {}, \"paper\": {}, \"poresift\": {}, \"interval\": [{}, {}], "
                        "\"interval_basis\": {}, \"replicates\": {}, \"tolerance\": {}, \"tolerance_reason\": {}, \"unit\": {}, "

@@ -57,6 +57,13 @@ std::vector<study::ReportNumber> closed_form_numbers(const std::function<bool(co
 
 bool starts_with(const std::string& s, std::string_view p) { return s.rfind(p, 0) == 0; }
 
+// The index of a named column; `where` names the table in the error.
+std::size_t column_index(const study::Table& t, std::string_view name, std::string_view where) {
+  const auto it = std::find(t.columns.begin(), t.columns.end(), name);
+  if (it == t.columns.end()) throw std::runtime_error(fmt::format("{}: no column {}", where, name));
+  return static_cast<std::size_t>(it - t.columns.begin());
+}
+
 // Sec. 2.1's shares of the largest and smallest diameters at w = 0.5, from the distribution it
 // describes (equal volume per 0.05 mm class, 15,000 spheres, exact counts).
 study::ReportSection size_distribution_section() {
@@ -134,10 +141,8 @@ std::vector<study::ReportSection> closed_form_sections(const std::filesystem::pa
   fig2.numbers = closed_form_numbers([](const std::string& id) { return id == "Rt0" || starts_with(id, "Rt_w") || id == "Rt_pm10pct"; });
   // The paper's Fig. 2: the mixed triads' thresholds lie between those of the extreme ones, at
   // every w of the curve (the four are computed independently, triad by triad).
-  const auto col_w = [&](const char* name) {
-    return static_cast<std::size_t>(std::find(w.columns.begin(), w.columns.end(), name) - w.columns.begin());
-  };
-  const std::size_t sss = col_w("SSS"), lll = col_w("LLL"), sll = col_w("SLL"), ssl = col_w("SSL");
+  const auto col = [&](const char* name) { return column_index(w, name, "rt_vs_w"); };
+  const std::size_t sss = col("SSS"), lll = col("LLL"), sll = col("SLL"), ssl = col("SSL");
   std::size_t between = 0, compared = 0;
   for (std::size_t r = 1; r < w.rows.size(); ++r) {
     const auto& row = w.rows[r];
@@ -249,14 +254,51 @@ run::Outcome run_bed_case(const std::filesystem::path& entry, std::optional<std:
   return run::Outcome::finished;
 }
 
-// The bed's own material in the fine-bed pairs (Sec. 3: bed E, nu; the fines keep theirs).
-void apply_bed_material(const study::FinesCase& f, percolation::PercolationConfig& config, std::string& key) {
-  if (f.bed_youngs_Pa <= 0.0 && f.bed_poisson < 0.0) return;
-  config.bed_material = percolation::bed_material_from(
-      config.fine_material, f.bed_youngs_Pa > 0.0 ? std::optional<double>(f.bed_youngs_Pa) : std::nullopt,
-      f.bed_poisson >= 0.0 ? std::optional<double>(f.bed_poisson) : std::nullopt);
-  if (f.bed_youngs_Pa > 0.0) key += " --bed-youngs " + number_text(f.bed_youngs_Pa);
-  if (f.bed_poisson >= 0.0) key += " --bed-poisson " + number_text(f.bed_poisson);
+// A fines case's settings that its realisations share: the config (all but the seed and the bed)
+// and the options that end its cache key, in `poresift percolate`'s spelling.
+struct FinesSettings {
+  percolation::PercolationConfig config;
+  std::string options;
+};
+
+FinesSettings fines_settings(const study::FinesCase& f, const study::PaperPlan& plan, bool quick, int threads) {
+  FinesSettings s;
+  percolation::PercolationConfig& c = s.config;
+  c.R = f.R;
+  c.n_fines = quick ? std::min(f.fines, plan.quick.fines) : f.fines;
+  c.time_s = quick ? f.time_s * plan.quick.time_factor : f.time_s;
+  c.snapshot_times_s = {c.time_s};
+  c.scheme = f.scheme == "standard" ? contact::TangentialScheme::standard : contact::TangentialScheme::synchronized;
+  c.threads = threads;
+  if (quick) s.options += " --no-vtk";
+  if (f.dt_s > 0.0) {
+    c.dt_s = f.dt_s;
+    s.options += " --dt " + number_text(f.dt_s);
+  }
+  if (f.trap_window_s > 0.0) {
+    c.trapping.window_s = f.trap_window_s;
+    s.options += " --trap-window " + number_text(f.trap_window_s);
+  }
+  if (f.trap_displacement_over_D > 0.0) {
+    c.trapping.displacement_over_D = f.trap_displacement_over_D;
+    s.options += " --trap-displacement " + number_text(f.trap_displacement_over_D);
+  }
+  if (f.layer_over_D > 0.0) {
+    c.release_layer_over_D = f.layer_over_D;
+    s.options += " --layer " + number_text(f.layer_over_D);
+  }
+  if (!f.limit_force) {
+    c.limit_force = false;
+    s.options += " --no-limit-force";
+  }
+  // The bed's own material in the fine-bed pairs (Sec. 3: bed E, nu; the fines keep theirs).
+  if (f.bed_youngs_Pa > 0.0 || f.bed_poisson >= 0.0)
+    c.bed_material = percolation::bed_material_from(
+        c.fine_material, f.bed_youngs_Pa > 0.0 ? std::optional<double>(f.bed_youngs_Pa) : std::nullopt,
+        f.bed_poisson >= 0.0 ? std::optional<double>(f.bed_poisson) : std::nullopt);
+  if (f.bed_youngs_Pa > 0.0) s.options += " --bed-youngs " + number_text(f.bed_youngs_Pa);
+  if (f.bed_poisson >= 0.0) s.options += " --bed-poisson " + number_text(f.bed_poisson);
+  return s;
 }
 
 // `poresift percolate --bed BED --out entry ...` in this process, likewise.
@@ -333,46 +375,20 @@ Schedule schedule(const study::PaperPlan& plan, bool quick, const std::filesyste
   for (const auto& f : plan.fines) {
     if (f.scheme != "synchronized" && f.scheme != "standard")
       throw std::invalid_argument(fmt::format("fines case {}: scheme '{}'; allowed: synchronized, standard", f.name, f.scheme));
-    const double time = quick ? f.time_s * plan.quick.time_factor : f.time_s;
-    const std::size_t n = quick ? std::min(f.fines, plan.quick.fines) : f.fines;
+    const FinesSettings settings = fines_settings(f, plan, quick, threads);
+    const percolation::PercolationConfig& base = settings.config;
     // Copies: the add_case below may move the cases, and a reference would then dangle.
     const std::vector<std::size_t> beds = s.runs.realisations.at(f.bed);
     for (std::size_t b = 0; b < beds.size(); ++b) {
       const CaseRun bed = s.runs.cases[beds[b]];
       const std::filesystem::path bed_file = bed.entry / "bed.csv";
       for (std::size_t seed = 1; seed <= (quick ? 1 : f.seeds); ++seed) {
-        std::string key = bed.entry.filename().string() + " percolate --bed " + bed_file.string() + " --R " + number_text(f.R) +
-                          " --fines " + std::to_string(n) + " --time " + number_text(time) + " --snapshots " +
-                          number_text(time) + " --seed " + std::to_string(seed) + " --scheme " + f.scheme +
-                          " --json --quiet --no-plot";
-        if (quick) key += " --no-vtk";
-        if (f.dt_s > 0.0) key += " --dt " + number_text(f.dt_s);
-        percolation::PercolationConfig config;
-        config.R = f.R;
-        config.n_fines = n;
-        config.time_s = time;
-        config.snapshot_times_s = {time};
+        const std::string key = bed.entry.filename().string() + " percolate --bed " + bed_file.string() + " --R " +
+                                number_text(f.R) + " --fines " + std::to_string(base.n_fines) + " --time " +
+                                number_text(base.time_s) + " --snapshots " + number_text(base.time_s) + " --seed " +
+                                std::to_string(seed) + " --scheme " + f.scheme + " --json --quiet --no-plot" + settings.options;
+        percolation::PercolationConfig config = base;
         config.seed = seed;
-        config.scheme = f.scheme == "standard" ? contact::TangentialScheme::standard : contact::TangentialScheme::synchronized;
-        if (f.dt_s > 0.0) config.dt_s = f.dt_s;
-        if (f.trap_window_s > 0.0) {
-          config.trapping.window_s = f.trap_window_s;
-          key += " --trap-window " + number_text(f.trap_window_s);
-        }
-        if (f.trap_displacement_over_D > 0.0) {
-          config.trapping.displacement_over_D = f.trap_displacement_over_D;
-          key += " --trap-displacement " + number_text(f.trap_displacement_over_D);
-        }
-        if (f.layer_over_D > 0.0) {
-          config.release_layer_over_D = f.layer_over_D;
-          key += " --layer " + number_text(f.layer_over_D);
-        }
-        if (!f.limit_force) {
-          config.limit_force = false;
-          key += " --no-limit-force";
-        }
-        apply_bed_material(f, config, key);
-        config.threads = threads;
         CaseRun c;
         c.bed = false;
         c.plan_case = f.name;
@@ -486,12 +502,7 @@ struct Curve {
 // Two columns of a table written by io::write_csv, read back by io::read_csv.
 Curve read_columns(const std::filesystem::path& path, const std::string& cx, const std::string& cy) {
   const study::Table t = io::read_csv(path);
-  const auto col = [&](const std::string& n) {
-    const auto it = std::find(t.columns.begin(), t.columns.end(), n);
-    if (it == t.columns.end()) throw std::runtime_error(fmt::format("{}: no column {}", path.string(), n));
-    return static_cast<std::size_t>(it - t.columns.begin());
-  };
-  const std::size_t ix = col(cx), iy = col(cy);
+  const std::size_t ix = column_index(t, cx, path.string()), iy = column_index(t, cy, path.string());
   Curve c;
   for (const auto& row : t.rows) {
     c.x.push_back(row[ix]);
@@ -505,13 +516,7 @@ class Quantities {
   explicit Quantities(const Runs& runs) : runs_(runs) {}
 
   // A case's quantity: the mean over its realisations (bed seeds x release seeds).
-  std::optional<double> operator()(std::string_view reference) const {
-    const std::vector<double> v = replicates(reference);
-    if (v.empty()) return std::nullopt;
-    double sum = 0.0;
-    for (const double x : v) sum += x;
-    return sum / static_cast<double>(v.size());
-  }
+  std::optional<double> operator()(std::string_view reference) const { return mean(replicates(reference)); }
 
   // The quantity of every realisation of the case, in order (empty when it cannot be had).
   std::vector<double> replicates(std::string_view reference) const {
@@ -529,26 +534,25 @@ class Quantities {
   // Ours' 95 % interval: Wilson's for a fraction of fines (pooled over the realisations) or of
   // throats (P_p: the throats are not independent, so this is a lower bound on the error; the
   // spread over bed seeds shows the rest); the range over realisations otherwise.
-  study::Interval interval(std::string_view reference) const {
+  // `values`: the reference's replicates (what replicates() gives), so that they are read once.
+  study::Interval interval(std::string_view reference, const std::vector<double>& values) const {
     const study::Reference r = study::split_reference(reference);
     const std::vector<const CaseRun*> runs = runs_.all(r.case_name);
-    if (runs.empty()) return {};
-    const std::optional<double> mean = (*this)(reference);
-    if (!mean) return {};
+    const std::optional<double> m = mean(values);
+    if (runs.empty() || !m) return {};
     const auto total = [&](const char* key) {
       double n = 0.0;
       for (const CaseRun* c : runs) n += c->summary.number(key).value_or(0.0);
       return n;
     };
     if (!runs.front()->bed && (r.quantity == "trapped_fraction" || r.quantity == "passed_fraction"))
-      return study::wilson_interval(*mean, total("n_fines"), "fines");
-    if (runs.front()->bed && r.quantity == "Pp") return study::wilson_interval(*mean, total("throats.n_throats"), "throats");
-    const std::vector<double> v = replicates(reference);
+      return study::wilson_interval(*m, total("n_fines"), "fines");
+    if (runs.front()->bed && r.quantity == "Pp") return study::wilson_interval(*m, total("throats.n_throats"), "throats");
     study::Interval i;
-    if (v.size() < 2) return i;
-    i.lo = *std::min_element(v.begin(), v.end());
-    i.hi = *std::max_element(v.begin(), v.end());
-    i.basis = fmt::format("range over {} {}", v.size(), runs.front()->bed ? "bed seeds" : "seeds");
+    if (values.size() < 2) return i;
+    i.lo = *std::min_element(values.begin(), values.end());
+    i.hi = *std::max_element(values.begin(), values.end());
+    i.basis = fmt::format("range over {} {}", values.size(), runs.front()->bed ? "bed seeds" : "seeds");
     return i;
   }
 
@@ -621,6 +625,13 @@ class Quantities {
       return counts.x.back();
     }
     return j.number(r.quantity);
+  }
+
+  static std::optional<double> mean(const std::vector<double>& v) {
+    if (v.empty()) return std::nullopt;
+    double sum = 0.0;
+    for (const double x : v) sum += x;
+    return sum / static_cast<double>(v.size());
   }
 
   const Runs& runs_;
@@ -784,8 +795,9 @@ study::ReportSection evaluate_section(const study::SectionSpec& sec, const Quant
     try {
       r.ours = study::evaluate_expression(n.expression, lookup);
       if (const std::string ref = sole_reference(n.expression); !ref.empty()) {
-        r.interval = q.interval(ref);
-        if (const std::vector<double> v = q.replicates(ref); v.size() > 1) r.replicates = v;
+        const std::vector<double> v = q.replicates(ref);
+        r.interval = q.interval(ref, v);
+        if (v.size() > 1) r.replicates = v;
       }
     } catch (const std::exception& e) {
       r.note = fmt::format("not computed: {}. {}", e.what(), n.note);
@@ -795,7 +807,7 @@ study::ReportSection evaluate_section(const study::SectionSpec& sec, const Quant
       alt.label = a.label;
       try {
         alt.value = study::evaluate_expression(a.expression, lookup);
-        if (const std::string ref = sole_reference(a.expression); !ref.empty()) alt.interval = q.interval(ref);
+        if (const std::string ref = sole_reference(a.expression); !ref.empty()) alt.interval = q.interval(ref, q.replicates(ref));
       } catch (const std::exception&) {
         // NaN: shown as not computed.
       }
