@@ -73,7 +73,11 @@ study::FinesCase read_fines(const TomlReader& rd, const toml::table& t, const st
     f.limit_force = lf->value<bool>().value_or(true);
   }
   if (const auto v = rd.number_in(t, w, "bed_youngs", 0.0, 1e15, true)) f.bed_youngs_Pa = *v;
-  if (const auto v = rd.number_in(t, w, "bed_poisson", 0.0, 0.5, false)) f.bed_poisson = *v;
+  if (const auto v = rd.number_in(t, w, "bed_poisson", 0.0, 0.5, false)) {
+    // A material needs nu < 0.5 (contact/material.hpp): refused here, at its line, not when the run starts.
+    if (*v >= 0.5) rd.fail(t.get("bed_poisson"), w + ".bed_poisson", "must be in [0, 0.5) (got 0.5)");
+    f.bed_poisson = *v;
+  }
   f.label = rd.string(t, w, "label").value_or(f.name);
   return f;
 }

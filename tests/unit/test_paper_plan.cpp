@@ -232,6 +232,7 @@ TEST(PaperPlanToml, ReadsSeedsChecksReadingsAndUncomparableNumbers) {
                 "has no 'ours'"),
             std::string::npos);
   EXPECT_NE(plan_error(edit(text, "limit_force = false", "limit_force = 0")).message.find("true or false"), std::string::npos);
+  EXPECT_NE(plan_error(edit(text, "bed_poisson = 0.3", "bed_poisson = 0.5")).message.find("[0, 0.5)"), std::string::npos);
   // A further realisation of a bed: its seed is the recipe's plus the offset.
   const packing::BedRecipe second = io::parse_bed_config(io::derived_bed_recipe(p.beds[1], "p.csv", 1), "/cache/r.toml");
   const packing::BedRecipe first = io::parse_bed_config(io::derived_bed_recipe(p.beds[1], "p.csv"), "/cache/r.toml");
