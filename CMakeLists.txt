@@ -14,6 +14,9 @@ option(PORESIFT_BUILD_APPS "Build the poresift command-line tool" ON)
 option(PORESIFT_BUILD_TESTS "Build the test suite" ON)
 option(PORESIFT_BUILD_BENCHMARKS "Build the benchmarks in bench/" ON)
 option(PORESIFT_BUILD_PYTHON "Build the Python package (python/: pybind11, Debian's python3)" ON)
+# MPI (Debian libopenmpi-dev, openmpi-bin): `mpirun -np N poresift percolate|reproduce` spread over
+# processes (src/mpi). The README's build installs Open MPI; OFF builds and runs in one process.
+option(PORESIFT_WITH_MPI "Build the MPI front end (mpirun poresift percolate|reproduce)" ON)
 if(PORESIFT_BUILD_PYTHON)
   # The libraries go into the Python extension module, a shared object, as well as into the CLI.
   # No semantic interposition: a PIC library's own functions stay inlinable and called directly,
@@ -138,6 +141,22 @@ add_library(poresift_reproduce src/reproduce/reproduce.cpp)
 add_library(poresift::reproduce ALIAS poresift_reproduce)
 set_target_properties(poresift_reproduce PROPERTIES EXPORT_NAME reproduce)
 target_link_libraries(poresift_reproduce PUBLIC poresift_io PRIVATE fmt::fmt poresift_warnings)
+
+# ---- mpi: run::Collective on MPI_COMM_WORLD for the front ends; the only code that includes <mpi.h> ----
+if(PORESIFT_WITH_MPI)
+  # The C API from C++ (the project enables no C compiler); the deprecated C++ bindings left out.
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "PORESIFT_WITH_MPI: no MPI found; install Debian's libopenmpi-dev and openmpi-bin "
+                        "(scripts/install-deps.sh) or configure with -DPORESIFT_WITH_MPI=OFF")
+  endif()
+  find_program(PORESIFT_MPIEXEC NAMES mpirun mpiexec HINTS ${MPIEXEC_EXECUTABLE} REQUIRED)
+  add_library(poresift_mpi src/mpi/mpi_collective.cpp)
+  add_library(poresift::mpi ALIAS poresift_mpi)
+  target_include_directories(poresift_mpi PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  target_link_libraries(poresift_mpi PUBLIC MPI::MPI_CXX PRIVATE poresift_warnings)
+endif()
 
 if(PORESIFT_BUILD_APPS)
   add_subdirectory(apps/poresift)

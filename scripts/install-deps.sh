@@ -7,6 +7,7 @@ packages=(
   cmake make g++ pkg-config
   libcli11-dev libfmt-dev nlohmann-json3-dev libtomlplusplus-dev libcgal-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libopenmpi-dev openmpi-bin
   python3 python3-numpy python3-matplotlib python3-scipy
   python3-dev pybind11-dev python3-pytest python3-pandas python3-nbclient python3-nbformat python3-ipykernel
 )

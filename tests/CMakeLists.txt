@@ -96,6 +96,13 @@ if(PORESIFT_BUILD_APPS)
            COMMAND ${PORESIFT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_reproduce_cli.py $<TARGET_FILE:poresift>)
   set_tests_properties(cli.reproduce PROPERTIES LABELS cli TIMEOUT 900)
 endif()
+# Under mpirun: percolate spread over ranks bit for bit, stop and resume across rank counts,
+# refusals, reproduce --quick over 2 ranks (tests/cli/test_mpi_cli.py).
+if(PORESIFT_BUILD_APPS AND PORESIFT_WITH_MPI)
+  add_test(NAME cli.mpi
+           COMMAND ${PORESIFT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mpi_cli.py $<TARGET_FILE:poresift> ${PORESIFT_MPIEXEC})
+  set_tests_properties(cli.mpi PROPERTIES LABELS cli TIMEOUT 1500)
+endif()
 # poresift percolate's contract, interruption and resumption, bad input.
 if(PORESIFT_BUILD_APPS)
   add_test(NAME cli.percolate

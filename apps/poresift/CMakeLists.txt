@@ -23,6 +23,10 @@ target_compile_definitions(poresift PRIVATE
   PORESIFT_PLOT_DIR_SOURCE="${PROJECT_SOURCE_DIR}/plots"
   PORESIFT_PLOT_DIR_INSTALL="${CMAKE_INSTALL_FULL_DATADIR}/poresift/plots"
   PORESIFT_STUDIES_DIR_SOURCE="${PROJECT_SOURCE_DIR}/studies")
+if(PORESIFT_WITH_MPI)
+  target_link_libraries(poresift PRIVATE poresift::mpi)
+  target_compile_definitions(poresift PRIVATE PORESIFT_WITH_MPI=1)
+endif()
 install(TARGETS poresift RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/plots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/poresift/plots
         FILES_MATCHING PATTERN "*.py")

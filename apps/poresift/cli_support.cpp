@@ -16,6 +16,11 @@
 #include "poresift/bed/bed.hpp"
 
 namespace poresift::cli {
+
+std::shared_ptr<run::Collective>& mpi_ranks() {
+  static std::shared_ptr<run::Collective> ranks;
+  return ranks;
+}
 namespace {
 
 // std::from_chars accepts "nan" and "inf"; both are refused by the isfinite check below.

@@ -4,6 +4,7 @@
 #include <array>
 #include <filesystem>
 #include <initializer_list>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -13,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "poresift/io/input_error.hpp"
+#include "poresift/run/collective.hpp"
 #include "poresift/run/control.hpp"
 #include "poresift/run/enum_names.hpp"
 
@@ -26,6 +28,11 @@ inline constexpr int kExitUsage = 2;
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// The processes this invocation runs on: null when alone, else mpirun's ranks (main sets it once,
+// before any command runs). Only rank 0 prints and writes.
+std::shared_ptr<run::Collective>& mpi_ranks();
+inline bool is_root() { return !mpi_ranks() || mpi_ranks()->rank() == 0; }
 
 // Parses a whole string as a finite double; throws UsageError naming `what` otherwise.
 double parse_finite(const std::string& text, const std::string& what);

@@ -9,9 +9,14 @@
 // checkpoint.bin (the engine's whole state and the statistics so far) and exit with 128 + the
 // signal; the same command with --resume DIR/checkpoint.json continues bit for bit. An interrupted
 // run also writes the snapshots it has taken.
+//
+// Under `mpirun -np N` the fines are spread over the ranks (percolation/run.hpp); rank 0 alone
+// writes the files and prints, and its result is bit for bit the one of one process. A stop on
+// any rank stops them all; the checkpoint is the one one process writes, resumed under any N.
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -115,26 +120,30 @@ int run(PercolateOptions& o) {
   percolation::PercolationConfig config = make_config(o, bed);
   std::optional<percolation::PercolationRun> run_storage;
   try {
-    run_storage.emplace(bed, std::move(config));
+    run_storage.emplace(bed, std::move(config), mpi_ranks());
   } catch (const std::invalid_argument& e) {
     throw UsageError(o.fines_from.empty() ? e.what() : fmt::format("--fines-from '{}': {}", o.fines_from, e.what()));
   }
   percolation::PercolationRun& run = *run_storage;
   resume_run(o.resume, [&](const std::string& path) { run.restore(io::read_percolation_checkpoint(path, run)); });
-  const std::filesystem::path dir = prepare_output_directory(o.out);
+  const bool root = is_root();
+  const std::filesystem::path dir = root ? prepare_output_directory(o.out) : std::filesystem::path(o.out);
 
   InterruptGuard interrupt;
-  ProgressBar bar(o.quiet);
+  ProgressBar bar(o.quiet || !root);
   const run::Outcome outcome = run.run(bar.callback(), interrupt.token());
   bar.finish();
+  if (!root) return outcome == run::Outcome::stopped ? 128 + (interrupt.signal() != 0 ? interrupt.signal() : SIGTERM) : 0;
   const percolation::PercolationResult r = run.result();
   if (outcome == run::Outcome::stopped) {
     io::write_percolation_stopped(dir, run, !o.no_vtk);
     const std::string checkpoint = (dir / "checkpoint.json").string();
+    // Spread over ranks, the stop may have been another rank's signal.
+    const int signal = interrupt.signal() != 0 ? interrupt.signal() : SIGTERM;
     std::cerr << fmt::format("poresift percolate: interrupted by signal {} at t = {:.6g} s; checkpoint written to {}; "
                              "continue with the same command and --resume {}\n",
-                             interrupt.signal(), r.time_s, checkpoint, checkpoint);
-    return 128 + interrupt.signal();
+                             signal, r.time_s, checkpoint, checkpoint);
+    return 128 + signal;
   }
   io::write_percolation_outputs(dir, run, {!o.no_vtk, o.out});
   if (!o.no_plot) {

@@ -5,14 +5,20 @@
 // worker threads of this process, cached under DIR/cache by the hash of their configuration (a
 // rerun or an interrupted reproduce reuses what is finished; interrupted cases resume from their
 // checkpoints), then the report. This file maps the options, draws the figures (plots/thresholds.py,
-// plots/reproduce.py) and prints. --quick runs the same studies at reduced size.
+// plots/reproduce.py) and prints. --quick runs the same studies at reduced size. Under
+// `mpirun -np N` (or srun) the cases are spread over the ranks (rank 0 hands them out and writes
+// the report; the cache must be on a shared file system); --dry-run lists the cases and their
+// estimated cost without running anything, to size an allocation.
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
@@ -31,8 +37,49 @@ struct ReproduceOptions {
   bool no_plot = false;
   bool json = false;
   bool quiet = false;
+  bool dry_run = false;
   int jobs = 0;  // 0: one per hardware thread
 };
+
+// The cases, what they cost and what they wait for; the total, and what it means for an allocation.
+int print_dry_run(const reproduce::ReproduceConfig& config, bool json) {
+  const std::vector<reproduce::PlannedCase> cases = reproduce::planned_cases(config);
+  // The longest chain of cases that wait for each other bounds the wall time from below however
+  // many ranks run it (planned_cases lists a case after those it waits for).
+  double total = 0.0, longest_chain = 0.0;
+  std::size_t to_run = 0;
+  std::map<std::string, double> chain_end;
+  for (const auto& c : cases) {
+    total += c.estimate_core_s;
+    double start = 0.0;
+    for (const auto& a : c.after) start = std::max(start, chain_end[a]);
+    chain_end[c.name] = start + c.estimate_core_s;
+    longest_chain = std::max(longest_chain, chain_end[c.name]);
+    to_run += c.cached ? 0 : 1;
+  }
+  if (json) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& c : cases)
+      list.push_back({{"name", c.name}, {"kind", c.bed ? "bed" : "fines"}, {"cached", c.cached},
+                      {"estimate_core_s", c.estimate_core_s}, {"after", c.after}});
+    std::cout << nlohmann::json{{"out", config.out.string()}, {"quick", config.quick}, {"cases", list},
+                                {"to_run", to_run}, {"estimate_core_s", total}, {"longest_chain_s", longest_chain}}
+                     .dump()
+              << '\n';
+    return 0;
+  }
+  std::cout << fmt::format("{:<44} {:<5} {:>10}  {}\n", "case", "kind", "core-s", "after");
+  for (const auto& c : cases) {
+    std::string after;
+    for (const auto& a : c.after) after += (after.empty() ? "" : ", ") + a;
+    std::cout << fmt::format("{:<44} {:<5} {:>10}  {}\n", c.name, c.bed ? "bed" : "fines",
+                             c.cached ? std::string("cached") : fmt::format("{:.0f}", c.estimate_core_s), after);
+  }
+  std::cout << fmt::format("{} cases, {} to run: about {} on one core (estimates within ~2x); the longest chain of "
+                           "cases that wait for each other, {}, is the least it can take on any number of ranks\n",
+                           cases.size(), to_run, format_duration(total), format_duration(longest_chain));
+  return 0;
+}
 
 std::filesystem::path default_plan() {
   if (const char* env = std::getenv("PORESIFT_STUDIES_DIR"); env && *env) return std::filesystem::path(env) / "paper.toml";
@@ -52,8 +99,17 @@ int run(ReproduceOptions& o) {
   } catch (const io::InputError& e) {
     throw UsageError(std::string("--plan: ") + e.what());
   }
-  config.out = prepare_output_directory(o.out);
   config.quick = o.quick;
+  if (o.dry_run) {
+    config.out = o.out;
+    try {
+      return is_root() ? print_dry_run(config, o.json) : 0;
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--plan: ") + e.what());
+    }
+  }
+  config.out = is_root() ? prepare_output_directory(o.out) : std::filesystem::path(o.out);
+  config.ranks = mpi_ranks();
   config.jobs = static_cast<std::size_t>(o.jobs);
   config.figures = !o.no_plot;
   config.draw_figures = [](const std::filesystem::path& thresholds, const std::filesystem::path& manifest) {
@@ -69,7 +125,10 @@ int run(ReproduceOptions& o) {
   reproduce::ReproduceRun& run = *run_storage;
   InterruptGuard interrupt;
   const run::ProgressCallback progress = [](const run::Progress& p) { std::cerr << p.detail << "\n"; };
-  if (run.run(o.quiet ? run::ProgressCallback{} : progress, interrupt.token()) == run::Outcome::stopped) {
+  const bool stopped =
+      run.run(o.quiet || !is_root() ? run::ProgressCallback{} : progress, interrupt.token()) == run::Outcome::stopped;
+  if (!is_root()) return stopped ? 130 : 0;
+  if (stopped) {
     std::cerr << fmt::format("poresift reproduce: interrupted; finished beds and runs are kept under {} — the same "
                              "command resumes\n",
                              (run.config().out / (o.quick ? "cache-quick" : "cache")).string());
@@ -101,6 +160,8 @@ Subcommand add_reproduce_command(CLI::App& root) {
   app->add_option("--jobs", o->jobs, "Beds and fines runs at a time (0: one per hardware thread; each gets the "
                                      "threads left)")
       ->check(CLI::Range(0, 64));
+  app->add_flag("--dry-run", o->dry_run, "List the cases, which are cached, their estimated cost (core-seconds) and "
+                                         "what each waits for; run nothing (to size an allocation: mpirun / srun)");
   app->add_flag("--quick", o->quick, "The same studies at reduced size (minutes): qualitative claims are checked");
   app->add_flag("--no-plot", o->no_plot, "Write the data and the report without running matplotlib");
   app->add_flag("--json", o->json, "Print a JSON summary on stdout");

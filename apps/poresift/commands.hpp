@@ -9,6 +9,7 @@ namespace poresift::cli {
 struct Subcommand {
   CLI::App* app = nullptr;
   std::function<int()> run;
+  bool spreads_over_ranks = false;  // runs under `mpirun -np N` (N > 1): percolate, reproduce
 };
 
 Subcommand add_threshold_command(CLI::App& root);

@@ -80,7 +80,7 @@ nlohmann::json run_identity(const percolation::PercolationRun& run) {
   return {{"bed", std::filesystem::absolute(c.bed_source).string()},
           {"fines_from", c.fines_source.empty() ? "" : std::filesystem::absolute(c.fines_source).string()},
           {"R", c.R},
-          {"n_fines", run.engine().size()},
+          {"n_fines", run.n_fines()},
           {"seed", c.seed},
           {"dt", c.dt_s},
           {"layer", c.release_layer_over_D},
@@ -232,6 +232,7 @@ std::string percolation_summary_json(const percolation::PercolationConfig& c, co
       {"scheme", scheme_name(c.scheme)},
       {"floor", floor_name(c.floor)},
       {"threads", c.threads},
+      {"ranks", r.ranks},
       {"materials", materials_json(c)},
       {"trapped_fraction", last.trapped_fraction},
       {"passed_fraction", last.passed_fraction},
@@ -315,9 +316,10 @@ std::string percolation_summary_text(const PercolationResult& r, std::string_vie
   const auto& last = r.series.back();
   const auto& dist = r.depth;
   return fmt::format("poresift percolate {}: {} fines (R = {:.4g}) through {} bed spheres, t = {:.4g} s ({} steps) in {:.3g} s, "
-                     "{:.3g} fine-steps/s\n",
+                     "{:.3g} fine-steps/s{}\n",
                      bed_label, r.n_fines, r.R, r.bed_spheres, r.time_s, r.steps, r.wall_time_s,
-                     static_cast<double>(r.fine_steps) / r.wall_time_s) +
+                     static_cast<double>(r.fine_steps) / r.wall_time_s,
+                     r.ranks > 1 ? fmt::format(" on {} ranks", r.ranks) : std::string()) +
          fmt::format("  trapped {:.4f}  passed {:.4f}  mean depth {:.4g} D  slow (< 1 mm/s in the bed) {:.4f}\n",
                      last.trapped_fraction, last.passed_fraction, last.mean_depth_over_D,
                      static_cast<double>(last.slow) / static_cast<double>(r.n_fines)) +

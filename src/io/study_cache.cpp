@@ -21,10 +21,10 @@ std::uint64_t fnv1a64(std::string_view text) noexcept {
   return h;
 }
 
-std::filesystem::path StudyCache::entry(std::string_view name, std::string_view config) const {
+std::filesystem::path StudyCache::entry(std::string_view name, std::string_view config, bool create) const {
   const std::string keyed = std::string(config) + "\n# poresift " PORESIFT_VERSION_STRING "\n";
   const auto dir = root_ / fmt::format("{}-{:016x}", name, fnv1a64(keyed));
-  std::filesystem::create_directories(dir);
+  if (create) std::filesystem::create_directories(dir);
   return dir;
 }
 

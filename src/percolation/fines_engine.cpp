@@ -848,7 +848,7 @@ double FinesEngine::Impl::free_steps(const Record& r, const Vec3& x, const Vec3&
 }
 
 void FinesEngine::Impl::reenter(Record& r, std::size_t fine) const noexcept {
-  const Vec3 x = release_point(index.box(), config.release, fine, r.passes, r.radius);
+  const Vec3 x = release_point(index.box(), config.release, config.first_fine + fine, r.passes, r.radius);
   r.d = Dynamics{};
   r.d.x = x;
   r.d.f = r.mg;
@@ -1438,10 +1438,16 @@ FinesEngine::FinesEngine(const bed::Bed& bed, std::vector<Fine> fines, const Eng
   for (std::size_t i = 0; i < fines.size(); ++i) {
     const Fine& f = fines[i];
     if (!finite(f.position_m) || !finite(f.velocity_m_s) || !finite(f.angular_velocity_rad_s))
-      refuse("fine " + std::to_string(i) + ": position and velocities must be finite");
-    if (!(f.radius_m > 0.0) || !std::isfinite(f.radius_m)) refuse("fine " + std::to_string(i) + ": radius must be > 0");
+      refuse("fine " + std::to_string(config.first_fine + i) + ": position and velocities must be finite");
+    if (!(f.radius_m > 0.0) || !std::isfinite(f.radius_m)) refuse("fine " + std::to_string(config.first_fine + i) + ": radius must be > 0");
     r_max = std::max(r_max, f.radius_m);
     r_min = std::min(r_min, f.radius_m);
+  }
+  if (config.population_min_radius_m > 0.0) {
+    if (!(config.population_min_radius_m <= r_min && config.population_max_radius_m >= r_max))
+      refuse("population_min/max_radius_m must enclose this engine's fine radii");
+    r_min = config.population_min_radius_m;
+    r_max = config.population_max_radius_m;
   }
   impl_ = std::make_unique<Impl>(bed, config, r_max);
   Impl& m = *impl_;
@@ -1506,7 +1512,7 @@ FinesEngine::FinesEngine(const bed::Bed& bed, std::vector<Fine> fines, const Eng
       c -= len * std::floor((c - lo) / len);
       if (c >= lo + len) c = lo;
     }
-    if (!(x.z - m.floor_z > 0.0)) refuse("fine " + std::to_string(i) + " is not above the floor");
+    if (!(x.z - m.floor_z > 0.0)) refuse("fine " + std::to_string(config.first_fine + i) + " is not above the floor");
     r.d.x = x;
     r.d.v = fines[i].velocity_m_s;
     r.d.w = fines[i].angular_velocity_rad_s;
@@ -1631,6 +1637,18 @@ struct StateHeader {
   double dt_s;
   EngineCounters counters;
 };
+
+// A saved state's header, checked: the length it must have for its number of fines.
+StateHeader state_header(std::span<const std::uint8_t> bytes) {
+  StateHeader hdr{};
+  if (bytes.size() < sizeof hdr) refuse("saved state: too short");
+  std::memcpy(&hdr, bytes.data(), sizeof hdr);
+  if (std::memcmp(hdr.magic, kMagic, sizeof kMagic) != 0) refuse("saved state: not a fines-engine state");
+  if (hdr.record_size != sizeof(Record)) refuse("saved state: written by another build of poresift");
+  if (bytes.size() != sizeof hdr + (sizeof(Record) + sizeof(Dynamics)) * hdr.fines) refuse("saved state: wrong length");
+  return hdr;
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> FinesEngine::save_state() const {
@@ -1652,14 +1670,9 @@ std::vector<std::uint8_t> FinesEngine::save_state() const {
 
 void FinesEngine::load_state(std::span<const std::uint8_t> bytes) {
   Impl& m = *impl_;
-  StateHeader hdr{};
-  if (bytes.size() < sizeof hdr) refuse("saved state: too short");
-  std::memcpy(&hdr, bytes.data(), sizeof hdr);
-  if (std::memcmp(hdr.magic, kMagic, sizeof kMagic) != 0) refuse("saved state: not a fines-engine state");
-  if (hdr.record_size != sizeof(Record)) refuse("saved state: written by another build of poresift");
+  const StateHeader hdr = state_header(bytes);
   if (hdr.fines != m.records.size()) refuse("saved state: a different number of fines");
   if (hdr.dt_s != m.config.dt_s) refuse("saved state: a different time step");
-  if (bytes.size() != sizeof hdr + (sizeof(Record) + sizeof(Dynamics)) * hdr.fines) refuse("saved state: wrong length");
   std::vector<Record> records(hdr.fines);
   std::memcpy(records.data(), bytes.data() + sizeof hdr, sizeof(Record) * hdr.fines);
   std::vector<Dynamics> tortoises(hdr.fines);
@@ -1670,6 +1683,49 @@ void FinesEngine::load_state(std::span<const std::uint8_t> bytes) {
   m.tortoises = std::move(tortoises);
   m.step = hdr.step;
   m.counters = hdr.counters;
+}
+
+// A state is the header, every fine's Record, then every fine's tortoise: a population's is its
+// shares' records one after the other, then their tortoises likewise.
+std::vector<std::uint8_t> FinesEngine::join_states(std::span<const std::vector<std::uint8_t>> shares) {
+  if (shares.empty()) refuse("join_states: no shares");
+  StateHeader whole = state_header(shares.front());
+  whole.fines = 0;
+  whole.counters = {};
+  for (const auto& share : shares) {
+    const StateHeader h = state_header(share);
+    if (h.step != state_header(shares.front()).step || h.dt_s != whole.dt_s)
+      refuse("join_states: the shares are of different steps or time steps");
+    whole.fines += h.fines;
+    whole.counters += h.counters;
+  }
+  std::vector<std::uint8_t> out(sizeof whole + (sizeof(Record) + sizeof(Dynamics)) * whole.fines);
+  std::memcpy(out.data(), &whole, sizeof whole);
+  std::uint8_t* records = out.data() + sizeof whole;
+  std::uint8_t* tortoises = records + sizeof(Record) * whole.fines;
+  for (const auto& share : shares) {
+    const std::size_t n = state_header(share).fines;
+    std::memcpy(records, share.data() + sizeof whole, sizeof(Record) * n);
+    std::memcpy(tortoises, share.data() + sizeof whole + sizeof(Record) * n, sizeof(Dynamics) * n);
+    records += sizeof(Record) * n;
+    tortoises += sizeof(Dynamics) * n;
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> FinesEngine::share_of_state(std::span<const std::uint8_t> whole, std::size_t first,
+                                                      std::size_t count) {
+  StateHeader h = state_header(whole);
+  if (first + count > h.fines || count == 0) refuse("share_of_state: the share is not within the saved fines");
+  const std::size_t n = h.fines;
+  h.fines = count;
+  if (first != 0) h.counters = {};
+  std::vector<std::uint8_t> out(sizeof h + (sizeof(Record) + sizeof(Dynamics)) * count);
+  std::memcpy(out.data(), &h, sizeof h);
+  std::memcpy(out.data() + sizeof h, whole.data() + sizeof h + sizeof(Record) * first, sizeof(Record) * count);
+  std::memcpy(out.data() + sizeof h + sizeof(Record) * count,
+              whole.data() + sizeof h + sizeof(Record) * n + sizeof(Dynamics) * first, sizeof(Dynamics) * count);
+  return out;
 }
 
 double contact_law_seconds_per_evaluation(const EngineConfig& config, double bed_radius_m, double fine_radius_m,

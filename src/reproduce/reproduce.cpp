@@ -191,7 +191,10 @@ struct CaseRun {
   std::size_t job = 0;          // index into the job list
   bool cached = false;
   double wall_time_s = 0.0;
+  double estimate_core_s = 0.0;  // what it should cost on one core (estimate_core_seconds)
   io::FlatJson summary;  // its result.json
+  // Its work, into its entry (also a cached case's: a rank serving cases looks them up by index).
+  std::function<run::Outcome(const run::StopToken&)> work;
 };
 
 struct Runs {
@@ -209,11 +212,10 @@ struct Runs {
   }
 };
 
-// A case to run: its work, into its entry, and the jobs it waits for.
+// A case to run (its work is the case's) and the jobs it waits for.
 struct Job {
   std::size_t case_index = 0;
   std::vector<std::size_t> after;
-  std::function<run::Outcome(const run::StopToken&)> work;
 };
 
 constexpr std::size_t kNoJob = static_cast<std::size_t>(-1);
@@ -317,16 +319,41 @@ run::Outcome run_fines_case(const std::filesystem::path& entry, const std::files
   return run::Outcome::finished;
 }
 
+// What a case costs on one core of the 2-core machine this was measured on (the full run of
+// 2026-12-25, docs/reproduce.md "Sizing an allocation"), to within about a factor of 2: a user
+// sizes an allocation with it (`reproduce --dry-run`), nothing waits on it.
+// Fines: 4 ns per fine-step (5000 fines for 1.5 s at 5 us took 4.5-9.6 s at R = 6-9).
+// Settled beds: 9 ms per sphere at w = 0 (138 s for 15,000), growing with the smallest sphere's
+// share of the time step as (D / d_min)^1.5 (w = 0.4: 432 s measured, 290 s estimated; the
+// bidisperse beds 1.3-1.7x high).
+// Compressed beds: 8.5 ms per sphere with their own LS packing (75-95 s for 10,000), 0.7 ms from
+// another case's packing (2-8 s).
+double fines_estimate_core_seconds(const percolation::PercolationConfig& c) {
+  return 4e-9 * static_cast<double>(c.n_fines) * (c.time_s / c.dt_s);
+}
+
+double bed_estimate_core_seconds(const packing::BedRecipe& recipe, std::optional<std::size_t> particles) {
+  const double n = static_cast<double>(particles ? *particles : recipe.particles());
+  if (recipe.protocol == packing::BedProtocol::compression) return (recipe.packing.empty() ? 8.5e-3 : 0.7e-3) * n;
+  const bed::SizeDistribution& d = recipe.settling.distribution;
+  const double ratio = bed::reference_diameter(d) / bed::size_classes(d).front().diameter_m;
+  return 9e-3 * n * std::pow(ratio, 1.5);
+}
+
 // Every bed, then every fines run, with their cache entries; cached cases get no job. An entry's
 // key is the command line a case is (`bed --config recipe.toml ...`, `percolate --bed ...`), so
 // that entries stay valid across front ends. A case's first realisation keeps the key it had
 // before realisations existed, so that caches stay valid too.
-Schedule schedule(const study::PaperPlan& plan, bool quick, const std::filesystem::path& cache_root, int threads) {
+// write_entries: false for a dry run, and on the ranks that only serve cases (rank 0 makes the
+// entries and writes their recipes before it hands any case out).
+Schedule schedule(const study::PaperPlan& plan, bool quick, const std::filesystem::path& cache_root, int threads,
+                  bool write_entries) {
   const io::StudyCache cache(cache_root);
   Schedule s;
   const auto add_case = [&](CaseRun c, std::vector<std::size_t> after, std::function<run::Outcome(const run::StopToken&)> work) {
     const std::size_t index = s.runs.cases.size();
     s.runs.realisations[c.plan_case].push_back(index);
+    c.work = std::move(work);
     s.runs.cases.push_back(std::move(c));
     CaseRun& added = s.runs.cases.back();
     if (io::StudyCache::complete(added.entry)) {
@@ -335,7 +362,7 @@ Schedule schedule(const study::PaperPlan& plan, bool quick, const std::filesyste
       return;
     }
     added.job = s.jobs.size();
-    s.jobs.push_back({index, std::move(after), std::move(work)});
+    s.jobs.push_back({index, std::move(after)});
   };
   // Beds that grow their own packing first: the others name their entry's packing.csv.
   std::vector<const study::BedCase*> order;
@@ -364,10 +391,11 @@ Schedule schedule(const study::PaperPlan& plan, bool quick, const std::filesyste
       c.plan_case = b->name;
       c.name = k == 0 ? b->name : fmt::format("{}.seed{}", b->name, k + 1);
       c.label = b->label;
-      c.entry = cache.entry(c.name, key);
+      c.entry = cache.entry(c.name, key, write_entries);
       const std::filesystem::path entry = c.entry;
-      io::write_file_atomically(entry / "recipe.toml", recipe);
       const std::optional<std::size_t> particles = quick ? std::optional<std::size_t>(plan.quick.bed_particles) : std::nullopt;
+      c.estimate_core_s = bed_estimate_core_seconds(io::parse_bed_config(recipe, entry / "recipe.toml"), particles);
+      if (write_entries) io::write_file_atomically(entry / "recipe.toml", recipe);
       add_case(std::move(c), after,
                [entry, particles, threads](const run::StopToken& stop) { return run_bed_case(entry, particles, threads, stop); });
     }
@@ -394,7 +422,8 @@ Schedule schedule(const study::PaperPlan& plan, bool quick, const std::filesyste
         c.plan_case = f.name;
         c.name = b == 0 && seed == 1 ? f.name : fmt::format("{}.bed{}.seed{}", f.name, b + 1, seed);
         c.label = f.label;
-        c.entry = cache.entry(c.name, key);
+        c.entry = cache.entry(c.name, key, write_entries);
+        c.estimate_core_s = fines_estimate_core_seconds(config);
         const std::filesystem::path entry = c.entry;
         add_case(std::move(c), bed.job != kNoJob ? std::vector<std::size_t>{bed.job} : std::vector<std::size_t>{},
                  [entry, bed_file, config, vtk = !quick](const run::StopToken& stop) {
@@ -406,16 +435,76 @@ Schedule schedule(const study::PaperPlan& plan, bool quick, const std::filesyste
   return s;
 }
 
-enum class JobState { waiting, running, done, stopped, failed };
+enum class JobState : std::uint8_t { waiting, running, done, stopped, failed };
 
-// Runs the jobs `parallel` at a time in dependency order. Stops starting new ones after a failure
-// or a stop (the running ones checkpoint and return); a job whose prerequisite did not finish
-// never starts. Returns false when stopped; throws the first failure.
-bool run_schedule(Schedule& s, std::size_t parallel, const run::ProgressCallback& progress, const run::StopToken& stop) {
-  using clock = std::chrono::steady_clock;
+// The messages between rank 0 and the ranks that serve cases (spread over MPI): a case to run,
+// by its index in the schedule every rank builds alike (kNoJob: no more), and what became of it.
+std::vector<std::uint8_t> case_message(std::size_t case_index) {
+  std::vector<std::uint8_t> m(sizeof(std::uint64_t));
+  const auto k = static_cast<std::uint64_t>(case_index);
+  std::memcpy(m.data(), &k, sizeof k);
+  return m;
+}
+
+struct Outcome {
+  std::size_t case_index = 0;
+  JobState state = JobState::done;
+  double wall_s = 0.0;
+  std::string error;
+};
+
+std::vector<std::uint8_t> outcome_message(const Outcome& o) {
+  const auto k = static_cast<std::uint64_t>(o.case_index);
+  std::vector<std::uint8_t> m(sizeof k + 1 + sizeof(double) + o.error.size());
+  std::memcpy(m.data(), &k, sizeof k);
+  m[sizeof k] = static_cast<std::uint8_t>(o.state);
+  std::memcpy(m.data() + sizeof k + 1, &o.wall_s, sizeof(double));
+  std::memcpy(m.data() + sizeof k + 1 + sizeof(double), o.error.data(), o.error.size());
+  return m;
+}
+
+Outcome read_outcome(const std::vector<std::uint8_t>& m) {
+  Outcome o;
+  std::uint64_t k = 0;
+  if (m.size() < sizeof k + 1 + sizeof(double)) throw std::runtime_error("a rank sent a malformed reply");
+  std::memcpy(&k, m.data(), sizeof k);
+  o.case_index = static_cast<std::size_t>(k);
+  o.state = static_cast<JobState>(m[sizeof k]);
+  std::memcpy(&o.wall_s, m.data() + sizeof k + 1, sizeof(double));
+  o.error.assign(m.begin() + sizeof k + 1 + sizeof(double), m.end());
+  return o;
+}
+
+Outcome run_case(CaseRun& c, std::size_t case_index, const run::StopToken& stop) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Outcome o{case_index, JobState::done, 0.0, {}};
+  try {
+    o.state = c.work(stop) == run::Outcome::finished ? JobState::done : JobState::stopped;
+  } catch (const std::exception& e) {
+    o.state = JobState::failed;
+    o.error = e.what();
+  }
+  o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return o;
+}
+
+// How long rank 0 and a serving rank sleep between looks for a message: MPI's blocking receive
+// spins a core, which the cases on that node need.
+constexpr auto kPoll = std::chrono::milliseconds(5);
+
+// Runs the jobs in dependency order, `local` at a time in threads of this process and, spread
+// over ranks, one more at a time on each other rank (serve_cases), which rank 0 hands out and
+// collects here, on the thread that calls MPI. Stops starting new ones after a failure or a stop
+// (the running ones checkpoint and return); a job whose prerequisite did not finish never starts.
+// Returns false when stopped; throws the first failure.
+bool run_schedule(Schedule& s, std::size_t local, run::Collective* ranks, const run::ProgressCallback& progress,
+                  const run::StopToken& stop) {
   std::mutex mutex;
   std::condition_variable changed;
+  std::vector<Outcome> finished_locally;  // under mutex
   std::vector<JobState> state(s.jobs.size(), JobState::waiting);
+  std::vector<std::size_t> job_of(s.runs.cases.size(), kNoJob);
+  for (std::size_t j = 0; j < s.jobs.size(); ++j) job_of[s.jobs[j].case_index] = j;
   std::size_t running = 0, done = 0;
   std::string failure;
   const std::size_t total = s.jobs.size();
@@ -428,60 +517,96 @@ bool run_schedule(Schedule& s, std::size_t parallel, const run::ProgressCallback
       if (state[a] != JobState::done) return false;
     return true;
   };
-  const auto worker = [&] {
-    std::unique_lock lock(mutex);
-    while (true) {
-      std::size_t next = kNoJob;
-      if (failure.empty() && !stop.requested())
+  const auto fraction = [&] { return static_cast<double>(done) / static_cast<double>(std::max<std::size_t>(total, 1)); };
+  // Where jobs run: this process's threads (rank 0), then one slot per other rank.
+  struct Slot {
+    int rank = 0;
+    std::size_t job = kNoJob;
+  };
+  std::vector<Slot> slots(std::max<std::size_t>(1, std::min(local, total)));
+  for (int r = 1; ranks != nullptr && r < ranks->size(); ++r) slots.push_back({r, kNoJob});
+  std::vector<std::thread> threads;
+
+  const auto finish = [&](const Outcome& o) {
+    const std::size_t j = job_of[o.case_index];
+    CaseRun& c = s.runs.cases[o.case_index];
+    c.wall_time_s = o.wall_s;
+    state[j] = o.state;
+    --running;
+    for (Slot& slot : slots)
+      if (slot.job == j) slot.job = kNoJob;
+    if (o.state == JobState::done) {
+      // Finished only once its summary is written: from now on the entry is trusted.
+      io::StudyCache::mark_complete(c.entry);
+      ++done;
+    } else if (o.state == JobState::failed && failure.empty()) {
+      failure = fmt::format("{} failed: {}", describe(j), o.error);
+    }
+    if (progress)
+      progress({fraction(), fmt::format("[{}/{}] {} {} in {:.1f} s", done, total, describe(j),
+                                        o.state == JobState::done ? "done" : (o.state == JobState::stopped ? "stopped" : "failed"),
+                                        o.wall_s)});
+  };
+
+  while (true) {
+    if (failure.empty() && !stop.requested())
+      for (Slot& slot : slots) {
+        if (slot.job != kNoJob) continue;
+        std::size_t next = kNoJob;
         for (std::size_t j = 0; j < total && next == kNoJob; ++j)
           if (state[j] == JobState::waiting && ready(j)) next = j;
-      if (next == kNoJob) {
-        if (running == 0) break;
-        changed.wait(lock);
-        continue;
+        if (next == kNoJob) break;
+        state[next] = JobState::running;
+        slot.job = next;
+        ++running;
+        if (progress)
+          progress({fraction(), slot.rank == 0 ? fmt::format("  start {}", describe(next))
+                                               : fmt::format("  start {} on rank {}", describe(next), slot.rank)});
+        const std::size_t case_index = s.jobs[next].case_index;
+        if (slot.rank == 0) {
+          threads.emplace_back([&, case_index] {
+            Outcome o = run_case(s.runs.cases[case_index], case_index, stop);
+            const std::lock_guard lock(mutex);
+            finished_locally.push_back(std::move(o));
+            changed.notify_all();
+          });
+        } else {
+          ranks->send(slot.rank, case_message(case_index));
+        }
       }
-      state[next] = JobState::running;
-      ++running;
-      if (progress) progress({static_cast<double>(done) / static_cast<double>(std::max<std::size_t>(total, 1)),
-                              fmt::format("  start {}", describe(next))});
-      lock.unlock();
-      const auto t0 = clock::now();
-      JobState result = JobState::done;
-      std::string error;
-      try {
-        result = s.jobs[next].work(stop) == run::Outcome::finished ? JobState::done : JobState::stopped;
-      } catch (const std::exception& e) {
-        result = JobState::failed;
-        error = e.what();
-      }
-      const double wall = std::chrono::duration<double>(clock::now() - t0).count();
-      lock.lock();
-      CaseRun& c = s.runs.cases[s.jobs[next].case_index];
-      c.wall_time_s = wall;
-      state[next] = result;
-      --running;
-      if (result == JobState::done) {
-        // Finished only once its summary is written: from now on the entry is trusted.
-        io::StudyCache::mark_complete(c.entry);
-        ++done;
-      } else if (result == JobState::failed && failure.empty()) {
-        failure = fmt::format("{} failed: {}", describe(next), error);
-      }
-      if (progress)
-        progress({static_cast<double>(done) / static_cast<double>(std::max<std::size_t>(total, 1)),
-                  fmt::format("[{}/{}] {} {} in {:.1f} s", done, total, describe(next),
-                              result == JobState::done ? "done" : (result == JobState::stopped ? "stopped" : "failed"), wall)});
-      changed.notify_all();
+    if (running == 0) break;
+    std::vector<Outcome> outcomes;
+    {
+      std::unique_lock lock(mutex);
+      if (ranks == nullptr || ranks->size() == 1) changed.wait(lock, [&] { return !finished_locally.empty(); });
+      else changed.wait_for(lock, kPoll, [&] { return !finished_locally.empty(); });
+      outcomes.swap(finished_locally);
     }
-    changed.notify_all();
-  };
-  std::vector<std::thread> team;
-  for (std::size_t k = 0; k < std::max<std::size_t>(1, std::min(parallel, total)); ++k) team.emplace_back(worker);
-  for (auto& t : team) t.join();
+    if (ranks != nullptr && ranks->size() > 1)
+      while (auto message = ranks->try_receive()) outcomes.push_back(read_outcome(message->second));
+    for (const Outcome& o : outcomes) finish(o);
+  }
+  for (auto& t : threads) t.join();
+  for (int r = 1; ranks != nullptr && r < ranks->size(); ++r) ranks->send(r, case_message(kNoJob));
   if (!failure.empty()) throw std::runtime_error(failure);
   if (done < total) return false;
   for (auto& c : s.runs.cases) c.summary = io::read_flat_json(c.entry / "result.json");
   return true;
+}
+
+// A rank other than 0 spread over MPI: runs the cases rank 0 hands it, one at a time, until told
+// there are no more.
+void serve_cases(Schedule& s, run::Collective& ranks, const run::StopToken& stop) {
+  while (true) {
+    std::optional<std::pair<int, std::vector<std::uint8_t>>> message;
+    while (!(message = ranks.try_receive())) std::this_thread::sleep_for(kPoll);
+    std::uint64_t k = 0;
+    if (message->second.size() != sizeof k) throw std::runtime_error("rank 0 sent a malformed case");
+    std::memcpy(&k, message->second.data(), sizeof k);
+    if (static_cast<std::size_t>(k) == kNoJob) return;
+    if (k >= s.runs.cases.size()) throw std::runtime_error("rank 0 sent a case this rank's plan does not have");
+    ranks.send(0, outcome_message(run_case(s.runs.cases[k], static_cast<std::size_t>(k), stop)));
+  }
 }
 
 // ---- the quantities the plan's references name (study/paper_plan.hpp) ----
@@ -861,22 +986,33 @@ run::Outcome ReproduceRun::run(const run::ProgressCallback& progress, const run:
                  "and deformation on fine particle transport\"";
   report.quick = o.quick;
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t parallel = o.jobs > 0 ? o.jobs : hw;
-  const std::size_t threads_per_case = std::max<std::size_t>(1, hw / parallel);
+  run::Collective* ranks = o.ranks && o.ranks->size() > 1 ? o.ranks.get() : nullptr;
+  const std::size_t parallel = o.jobs > 0 ? o.jobs : (ranks != nullptr ? 1 : hw);
+  // Spread: each rank runs one case at a time (rank 0 `parallel`), sharing its node's threads.
+  const std::size_t sharing = ranks != nullptr ? static_cast<std::size_t>(ranks->node_size()) - 1 + parallel : parallel;
+  const std::size_t threads_per_case = std::max<std::size_t>(1, hw / sharing);
+  const std::filesystem::path cache_root = dir / (o.quick ? "cache-quick" : "cache");
+  if (ranks != nullptr && ranks->rank() != 0) {
+    Schedule s = schedule(plan, o.quick, cache_root, static_cast<int>(threads_per_case), false);
+    serve_cases(s, *ranks, stop);
+    return stop.requested() ? run::Outcome::stopped : run::Outcome::finished;
+  }
   report.machine = fmt::format("{} hardware threads; {} jobs at a time, {} thread{} each; plan {}", hw, parallel,
                                threads_per_case, threads_per_case == 1 ? "" : "s", plan.source.string());
+  if (ranks != nullptr)
+    report.machine += fmt::format("; spread over {} MPI ranks (rank 0's node: {} hardware threads)", ranks->size(), hw);
 
   if (progress) progress({0.0, "closed forms (Figs. 2, 8, 9)"});
   std::vector<study::ReportSection> sections = closed_form_sections(dir, o.figures);
   result.thresholds_dir = dir / "thresholds";
 
-  const std::filesystem::path cache_root = dir / (o.quick ? "cache-quick" : "cache");
-  Schedule s = schedule(plan, o.quick, cache_root, static_cast<int>(threads_per_case));
+  Schedule s = schedule(plan, o.quick, cache_root, static_cast<int>(threads_per_case), true);
   result.cases_cached = s.runs.cases.size() - s.jobs.size();
+  const std::size_t slots = parallel + (ranks != nullptr ? static_cast<std::size_t>(ranks->size() - 1) : 0);
   if (progress)
     progress({0.0, fmt::format("{} beds and fines runs: {} cached, {} to run ({} at a time)", s.runs.cases.size(),
-                               result.cases_cached, s.jobs.size(), parallel)});
-  const bool finished = run_schedule(s, parallel, progress, stop);
+                               result.cases_cached, s.jobs.size(), slots)});
+  const bool finished = run_schedule(s, parallel, ranks, progress, stop);
   for (const auto& c : s.runs.cases) result.cases.push_back({c.name, c.bed, c.cached, c.wall_time_s});
   if (!finished) return run::Outcome::stopped;
 
@@ -911,6 +1047,24 @@ run::Outcome ReproduceRun::run(const run::ProgressCallback& progress, const run:
   io::write_report(dir, report);
   result.totals = study::totals(report);
   return run::Outcome::finished;
+}
+
+std::vector<PlannedCase> planned_cases(const ReproduceConfig& config) {
+  const std::filesystem::path cache_root = config.out / (config.quick ? "cache-quick" : "cache");
+  const Schedule s = schedule(config.plan, config.quick, cache_root, 1, false);
+  std::vector<PlannedCase> out;
+  std::vector<std::size_t> order;  // the jobs first, in the order they start, then the cached cases
+  for (const Job& j : s.jobs) order.push_back(j.case_index);
+  for (std::size_t k = 0; k < s.runs.cases.size(); ++k)
+    if (s.runs.cases[k].cached) order.push_back(k);
+  for (const std::size_t k : order) {
+    const CaseRun& c = s.runs.cases[k];
+    PlannedCase p{c.name, c.bed, c.cached, c.cached ? 0.0 : c.estimate_core_s, {}};
+    if (c.job != kNoJob)
+      for (const std::size_t a : s.jobs[c.job].after) p.after.push_back(s.runs.cases[s.jobs[a].case_index].name);
+    out.push_back(std::move(p));
+  }
+  return out;
 }
 
 std::string summary_json(const ReproduceRun& run, int indent) {

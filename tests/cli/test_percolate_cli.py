@@ -10,30 +10,9 @@ import time
 import unittest
 
 import cli_common
-from cli_common import run, run_json, start
+from cli_common import lattice_bed, run, run_json, start
 
 
-
-
-def lattice_bed(path, n=6, layers=3, periodic="xy", seed=3):
-    """Three layers of touching 5 mm spheres on a jittered square lattice (alternate layers
-    shifted by half a cell), periodic in x and y: a small stand-in for a settled bed."""
-    D = 5e-3
-    rng = random.Random(seed)
-    rows, k = [], 0
-    for layer in range(layers):
-        off = 0.5 * D * (layer % 2)
-        for j in range(n):
-            for i in range(n):
-                k += 1
-                x = ((i + 0.5) * D + off + rng.uniform(-0.05, 0.05) * D) % (n * D)
-                y = ((j + 0.5) * D + off + rng.uniform(-0.05, 0.05) * D) % (n * D)
-                z = 0.5 * D + 0.75 * D * layer
-                rows.append(f"{k},1,{x!r},{y!r},{z!r},{D / 2!r}")
-    with open(path, "w") as f:
-        f.write(f"# poresift bed v1\n# box_lo: 0 0 0\n# box_hi: {n * D!r} {n * D!r} 0.1\n# periodic: {periodic}\n")
-        f.write("id,type,x,y,z,r\n" + "\n".join(rows) + "\n")
-    return path
 
 
 def read(path):

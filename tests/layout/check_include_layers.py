@@ -27,6 +27,7 @@ LAYERS = [
     "study",        # the paper's studies, plan and report
     "io",           # readers and writers
     "reproduce",    # the paper's plan run case by case: drives the runs and io together
+    "mpi",          # run::Collective on MPI for the front ends (the only folder that includes <mpi.h>)
 ]
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*"poresift/([A-Za-z0-9_]+)/[^"]+"', re.MULTILINE)

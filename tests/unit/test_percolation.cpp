@@ -171,6 +171,51 @@ TEST(PercolationEngine, IndependentOfThreadsBlocksAndVectorWidth) {
   }
 }
 
+// A population split into shares (what each MPI rank holds, percolation/run.hpp), each share an
+// engine of its own with the population's numbering and radii: the shares' states joined are the
+// whole engine's state, byte for byte (so every fine is stepped as in the whole, reentries
+// included), and any other split of that state continues it bit for bit.
+TEST(PercolationEngine, SharesOfThePopulationJoinIntoTheWhole) {
+  // R = 9 fines through a three-layer lattice reach the floor (FloorModes) and reenter.
+  SmallCase c = small_case(90, 9.0);
+  for (std::size_t i = 0; i < c.fines.size(); ++i) c.fines[i].radius_m *= 1.0 + 0.002 * static_cast<double>(i % 7);
+  percolation::EngineConfig cfg = config(1);
+  cfg.floor_mode = percolation::FloorMode::reenter;
+  const double top = top_of(c.bed);
+  cfg.release = {top, top + 5e-3, 5};
+  percolation::FinesEngine whole(c.bed, c.fines, cfg);
+  whole.run(30000);
+  double small = 1.0, large = 0.0;
+  for (const auto& f : c.fines) small = std::min(small, f.radius_m), large = std::max(large, f.radius_m);
+  const auto shares_of = [&](std::vector<std::size_t> cuts, const std::vector<std::uint8_t>* from, std::size_t steps) {
+    std::vector<std::vector<std::uint8_t>> states;
+    for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+      percolation::EngineConfig share = cfg;
+      share.first_fine = cuts[k];
+      share.population_min_radius_m = small;
+      share.population_max_radius_m = large;
+      const std::vector<percolation::Fine> fines(c.fines.begin() + static_cast<std::ptrdiff_t>(cuts[k]),
+                                                 c.fines.begin() + static_cast<std::ptrdiff_t>(cuts[k + 1]));
+      percolation::FinesEngine e(c.bed, fines, share);
+      if (from) e.load_state(percolation::FinesEngine::share_of_state(*from, cuts[k], cuts[k + 1] - cuts[k]));
+      e.run(steps);
+      states.push_back(e.save_state());
+    }
+    return percolation::FinesEngine::join_states(states);
+  };
+  EXPECT_EQ(shares_of({0, 30, 90}, nullptr, 30000), whole.save_state());
+  const std::vector<std::uint8_t> at_30000 = whole.save_state();
+  whole.run(30000);
+  EXPECT_EQ(shares_of({0, 11, 50, 90}, &at_30000, 30000), whole.save_state());
+  EXPECT_GT(whole.counters().fine_steps, 0u);
+  std::size_t passes = 0;
+  for (const auto& f : whole.fines()) passes += f.passes;
+  EXPECT_GT(passes, 0u) << "no fine reentered: the release streams of the shares were not tested";
+  // Shares that do not fit are refused.
+  EXPECT_THROW(percolation::FinesEngine::share_of_state(at_30000, 80, 20), std::invalid_argument);
+  EXPECT_THROW(percolation::FinesEngine::join_states({}), std::invalid_argument);
+}
+
 TEST(PercolationEngine, SavedStateContinuesBitForBit) {
   const SmallCase c = small_case();
   percolation::FinesEngine a(c.bed, c.fines, config(2));

@@ -16,8 +16,9 @@ class StudyCache {
  public:
   explicit StudyCache(std::filesystem::path root) : root_(std::move(root)) {}
 
-  // The entry's directory (created if missing) for this name and configuration.
-  std::filesystem::path entry(std::string_view name, std::string_view config) const;
+  // The entry's directory for this name and configuration, created if missing unless `create` is
+  // false (a dry run looks without writing).
+  std::filesystem::path entry(std::string_view name, std::string_view config, bool create = true) const;
   static bool complete(const std::filesystem::path& entry);
   static void mark_complete(const std::filesystem::path& entry);
 

@@ -143,6 +143,14 @@ struct EngineConfig {
   double rest_speed_m_s = 1e-12;
   std::size_t block_size = 256;
   int threads = 0;  // OpenMP threads; 0: omp_get_max_threads()
+  // An engine that holds one share of a larger population (a rank's fines under MPI,
+  // percolation/run.hpp): its fines are the population's numbers first_fine, first_fine + 1, ...
+  // (the streams of their re-releases, release_point), and the time-step guard, its report and
+  // the bed index's reach are those of the whole population's fine radii (0: this engine's own),
+  // so that every share is stepped as the whole would be, and all shares refuse alike.
+  std::size_t first_fine = 0;
+  double population_min_radius_m = 0.0;
+  double population_max_radius_m = 0.0;
   Vectorization vectorization = Vectorization::automatic;
 };
 
@@ -174,6 +182,21 @@ struct EngineCounters {
   std::uint64_t fixed_points = 0;         // fines frozen (fixed points and cycles)
   std::uint64_t rested = 0;               // fines found at rest for good
 };
+
+// Counters of two shares of the fines as one.
+inline EngineCounters& operator+=(EngineCounters& to, const EngineCounters& c) noexcept {
+  to.fine_steps += c.fine_steps;
+  to.integrated_steps += c.integrated_steps;
+  to.frozen_steps += c.frozen_steps;
+  to.contact_steps += c.contact_steps;
+  to.pair_evaluations += c.pair_evaluations;
+  to.floor_evaluations += c.floor_evaluations;
+  to.rescans += c.rescans;
+  to.rescan_candidates += c.rescan_candidates;
+  to.fixed_points += c.fixed_points;
+  to.rested += c.rested;
+  return to;
+}
 
 struct TimeStepReport {
   double rayleigh_time_s = 0.0;           // of the smallest fine
@@ -225,6 +248,16 @@ class FinesEngine {
   // that were not saved by an engine of this build with the same fines and configuration.
   std::vector<std::uint8_t> save_state() const;
   void load_state(std::span<const std::uint8_t> bytes);
+
+  // The states of consecutive shares of one population (their save_state, in order) as the
+  // state of one engine holding them all (the counters summed), and a share of such a state back
+  // (fines [first, first + count); the counters go with the share that starts at 0, so that the
+  // shares' sums stay the whole's). A state saved by N shares is thus the state one engine saves,
+  // byte for byte, and any split restores it. Both throw std::invalid_argument for bytes that are
+  // not saved states, or shares of another step or time step.
+  static std::vector<std::uint8_t> join_states(std::span<const std::vector<std::uint8_t>> shares);
+  static std::vector<std::uint8_t> share_of_state(std::span<const std::uint8_t> whole, std::size_t first,
+                                                  std::size_t count);
 
  private:
   struct Impl;

@@ -14,6 +14,16 @@
 // A run stopped and restored gives the result of one that never stopped, bit for bit (the
 // engine's whole state, the recorder's window and the snapshots taken so far are in the
 // checkpoint); only the wall time and the engine's counters of work are the sum of the parts.
+//
+// Spread over processes (`mpirun -np N poresift percolate`): given a run::Collective, every rank
+// holds the whole bed (its own index) and a FinesEngine of one contiguous share of the fines,
+// drawn as the whole population is drawn (fine i keeps its own streams whatever the split). At
+// every sample the shares' states are gathered on rank 0, which alone keeps the recorder, the
+// snapshots and the result, and at a stop the engine states too, joined into the checkpoint one
+// process would write (FinesEngine::join_states), which restores under any number of ranks. Rank
+// 0's result is thus bit for bit the one of one process, whatever the ranks and their threads
+// (tests/cli/test_mpi_cli.py). A stop asked of any rank stops all at the same step. Every rank
+// calls run(), and restore() with the same checkpoint; result() and checkpoint() are rank 0's.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -26,6 +36,7 @@
 #include "poresift/contact/tangential_history.hpp"
 #include "poresift/percolation/fines_engine.hpp"
 #include "poresift/percolation/statistics.hpp"
+#include "poresift/run/collective.hpp"
 #include "poresift/run/control.hpp"
 #include "poresift/run/enum_names.hpp"
 
@@ -109,6 +120,7 @@ struct PercolationResult {
   std::size_t resumed_from_step = 0;   // the step this invocation started from (0: from the start)
   double wall_time_s = 0.0;            // of the stepping, summed over resumed parts
   std::uint64_t fine_steps = 0;        // fine-steps stepped, likewise (the speed: fine_steps / wall)
+  int ranks = 1;                       // processes the fines were spread over
 };
 
 // Everything a stopped run needs to go on (io/percolation_output.hpp reads and writes it).
@@ -124,8 +136,10 @@ struct PercolationCheckpoint {
 class PercolationRun {
  public:
   // Validates the bed (spheres, periodic in x and y, bounded in z) and the config, draws or takes
-  // the fines and builds the engine. Throws std::invalid_argument saying what is wrong.
-  PercolationRun(const bed::Bed& bed, PercolationConfig config);
+  // the fines and builds the engine. Throws std::invalid_argument saying what is wrong (on every
+  // rank, with rank 0's message or the first rank's that failed). `ranks`: spread over these
+  // processes (file comment); null or of size 1: this process alone.
+  PercolationRun(const bed::Bed& bed, PercolationConfig config, std::shared_ptr<run::Collective> ranks = nullptr);
   ~PercolationRun();
   PercolationRun(PercolationRun&&) noexcept;
   PercolationRun& operator=(PercolationRun&&) noexcept;
@@ -134,15 +148,20 @@ class PercolationRun {
   // chunk in progress when `stop` asks. Calling it again goes on.
   run::Outcome run(const run::ProgressCallback& progress = {}, const run::StopToken& stop = {});
 
+  // Spread over ranks: rank 0's, once run() has returned stopped (the shares' states are gathered
+  // then); std::logic_error otherwise.
   PercolationCheckpoint checkpoint() const;
-  // Continues from a checkpoint of the same config and bed. Throws std::invalid_argument if it
-  // does not fit (another number of fines, a step past time_s).
+  // Continues from a checkpoint of the same config and bed (written by any number of ranks).
+  // Throws std::invalid_argument if it does not fit (another number of fines, a step past time_s).
   void restore(const PercolationCheckpoint& checkpoint);
 
   PercolationResult result() const;
   bool finished() const noexcept;
   const PercolationConfig& config() const noexcept;  // R filled in from given fines
-  const FinesEngine& engine() const noexcept;
+  std::size_t n_fines() const noexcept;              // the whole population's, on every rank
+  int rank() const noexcept;                         // 0 alone
+  int ranks() const noexcept;                        // 1 alone
+  const FinesEngine& engine() const noexcept;        // this rank's share
   const bed::Bed& bed() const noexcept;
 
  private:

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "poresift/run/collective.hpp"
 #include "poresift/run/control.hpp"
 #include "poresift/study/paper_plan.hpp"
 #include "poresift/study/report.hpp"
@@ -28,6 +29,11 @@ struct ReproduceConfig {
   std::filesystem::path out;  // the report and the sections' data; the cache in out/cache (out/cache-quick)
   bool quick = false;         // every bed at plan.quick.bed_particles, every fines run at plan.quick.fines, one realisation each
   std::size_t jobs = 0;       // cases at a time (0: one per hardware thread); each gets the threads left
+  // Spread over these processes (`mpirun -np N poresift reproduce`; null or of size 1: this one
+  // alone). Rank 0 hands the cases out, one at a time to every other rank and `jobs` (default 1)
+  // to itself, and alone writes the report; every rank's case gets the hardware threads over the
+  // ranks on its node. The cache must be on a file system every rank sees. Every rank calls run().
+  std::shared_ptr<run::Collective> ranks;
   bool figures = true;        // the report names the figures and figures.json is written (false: data only)
   // With figures: draws them before the report embeds them (the front end runs the plot scripts:
   // plots/thresholds.py on the thresholds folder, plots/reproduce.py on the manifest).
@@ -40,6 +46,19 @@ struct CaseReport {
   bool cached = false;  // finished by an earlier run
   double wall_time_s = 0.0;
 };
+
+// A case as `reproduce --dry-run` lists it, before anything runs.
+struct PlannedCase {
+  std::string name;
+  bool bed = true;
+  bool cached = false;              // finished in the cache: costs nothing
+  double estimate_core_s = 0.0;     // on one core, to within about a factor of 2 (docs/reproduce.md)
+  std::vector<std::string> after;   // the cases it waits for (its bed, or the bed whose packing it takes)
+};
+
+// The cases a run of `config` would run, in the order it would start them, without running or
+// writing anything. Throws std::invalid_argument as ReproduceRun's constructor does.
+std::vector<PlannedCase> planned_cases(const ReproduceConfig& config);
 
 struct ReproduceResult {
   study::Report report;
@@ -56,7 +75,8 @@ class ReproduceRun {
   explicit ReproduceRun(ReproduceConfig config);
   ~ReproduceRun();
 
-  // Runs every case not yet in the cache, then writes the report. Stopped: the cases running
+  // Runs every case not yet in the cache, then writes the report (spread over ranks: rank 0's
+  // result; the others serve cases and return with an empty one). Stopped: the cases running
   // have written their checkpoints into their entries, finished ones are kept; the same run again
   // continues. A case that fails throws std::runtime_error naming it (the others finish first).
   // progress: a line per case started and finished, and per phase.
