@@ -163,7 +163,8 @@ Subcommand add_percolate_command(CLI::App& root) {
   CLI::App* app = root.add_subcommand(
       "percolate",
       "Fines percolating through a frozen bed (a dedicated engine; trajectories of the fixed-step DEM scheme):\n"
-      "trapped and passed fractions vs time, depth distributions with normal and log-normal fits, snapshots");
+      "trapped and passed fractions vs time, depth distributions with normal and log-normal fits, snapshots.\n"
+      "Under mpirun -np N the fines are spread over the ranks (rank 0 writes; the same bits as one process)");
   app->add_option("--bed", o->bed, "Bed file (poresift CSV, LAMMPS dump or data), periodic in x and y, floor below")->required();
   app->add_option("--format", o->format, "Bed file format: auto, csv, dump, data")->default_val("auto");
   app->add_option("--periodic", o->periodic, "Periodic axes of a LAMMPS data file (it does not say)")->default_val("xy");

@@ -152,7 +152,8 @@ int run(ReproduceOptions& o) {
 Subcommand add_reproduce_command(CLI::App& root) {
   auto o = std::make_shared<ReproduceOptions>();
   CLI::App* app = root.add_subcommand(
-      "reproduce", "Every figure and number of the paper, with a report (md, html, json) that sets ours beside theirs");
+      "reproduce", "Every figure and number of the paper, with a report (md, html, json) that sets ours beside theirs.\n"
+                   "Under mpirun -np N (or srun) the cases are spread over the ranks; --dry-run sizes an allocation");
   app->add_option("--out", o->out, "Output directory (created if missing; finished work under it is reused)")
       ->default_val("reproduce");
   app->add_option("--plan", o->plan, "The plan: beds, fines runs, figures, the paper's numbers and claims (default: "
