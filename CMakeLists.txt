@@ -108,6 +108,7 @@ add_library(poresift_io
   src/io/input_error.cpp
   src/io/bed_csv.cpp
   src/io/lammps.cpp
+  src/io/lammps_deck.cpp
   src/io/bed_file.cpp
   src/io/vtk.cpp
   src/io/throats_csv.cpp

@@ -10,6 +10,9 @@
 // `--resume DIR/checkpoint.json` (same recipe; --particles and --seed are taken from the
 // checkpoint); the resumed run gives the bed of an uninterrupted one, bit for bit. A finished run
 // removes its checkpoint files, so that the next run in that directory starts afresh.
+//
+// --export-lammps DIR writes the recipe as a LAMMPS run instead (io/lammps_deck.hpp: DIR/in.bed
+// and DIR/bed.data) and exits without running the protocol.
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -25,6 +28,7 @@
 #include "poresift/io/bed_file.hpp"
 #include "poresift/io/bed_output.hpp"
 #include "poresift/io/input_error.hpp"
+#include "poresift/io/lammps_deck.hpp"
 #include "poresift/study/bed_recipe_run.hpp"
 
 namespace poresift::cli {
@@ -39,9 +43,34 @@ struct BedOptions {
   bool json = false;
   bool quiet = false;
   std::string resume;
+  std::string export_lammps;
   CLI::Option* particles_opt = nullptr;
   CLI::Option* seed_opt = nullptr;
 };
+
+// The recipe as a LAMMPS deck: nothing is run here, so --out, --threads and --resume mean nothing.
+int export_lammps(const BedOptions& o, const packing::BedRecipe& config) {
+  io::LammpsDeckFiles files;
+  try {
+    files = io::write_lammps_deck(o.export_lammps, config, config.particles());
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  if (o.json) {
+    print_json({{"deck", files.deck.string()},
+                {"data", files.data.string()},
+                {"dump", files.dump.string()},
+                {"n_particles", config.particles()},
+                {"seed", config.seed()}});
+    return 0;
+  }
+  if (!o.quiet)
+    std::cout << fmt::format("poresift bed {}: wrote the LAMMPS deck {} and its data file {} ({} spheres)\n"
+                             "  run it inside {}: mpirun -np P lmp -in in.bed; it writes {}\n",
+                             o.config, files.deck.string(), files.data.string(), config.particles(), o.export_lammps,
+                             files.dump.string());
+  return 0;
+}
 
 int run(BedOptions& o) {
   if (!std::filesystem::exists(o.config)) throw UsageError(fmt::format("--config: no such file '{}'", o.config));
@@ -50,6 +79,15 @@ int run(BedOptions& o) {
     config = io::read_bed_config(o.config);
   } catch (const io::InputError& e) {
     throw UsageError(e.what());
+  }
+  if (!o.export_lammps.empty()) {
+    if (!o.resume.empty()) throw UsageError("--export-lammps writes a deck from the recipe; it does not take --resume");
+    if (o.particles_opt->count() > 0) {
+      if (o.particles < 2) throw UsageError("--particles must be >= 2");
+      packing::set_particles(config, o.particles);
+    }
+    if (o.seed_opt->count() > 0) packing::set_seed(config, o.seed);
+    return export_lammps(o, config);
   }
   if (o.out.empty()) o.out = std::filesystem::path(o.config).stem().string() + "-bed";
   // A checkpoint left in the output directory by an interrupted run: the same command continues it.
@@ -140,6 +178,9 @@ Subcommand add_bed_command(CLI::App& root) {
                                      "Number of spheres (scales the recipe's box, keeping its aspect ratio and sizes)")
                          ->check(positive_finite());
   o->seed_opt = app->add_option("--seed", o->seed, "Random seed (overrides the recipe's)")->check(nonnegative_finite());
+  app->add_option("--export-lammps", o->export_lammps,
+                  "Write DIR/in.bed and DIR/bed.data, the recipe as a LAMMPS GRANULAR run (mpirun lmp -in in.bed\n"
+                  "inside DIR writes DIR/bed.dump), and exit without running it (docs/beds.md)");
   add_long_run_options(app, o->threads, o->resume, o->json, o->quiet, "Print one JSON object (the summary)");
   return {app, [o] { return run(*o); }};
 }

@@ -110,9 +110,7 @@ double settling_time_step(const SettlingOptions& o, const SettlingStage& stage) 
   return stage.time_step_fraction * dem::linear_contact_time(m_star, stage.normal_stiffness_n_m);
 }
 
-ProtocolResult settle_bed(const SettlingOptions& o, const ProgressCallback& progress, const ProtocolCheckpoint* resume) {
-  using clock = std::chrono::steady_clock;
-  const auto t0 = clock::now();
+LatticeBed settling_release(const SettlingOptions& o) {
   validate(o);
   std::mt19937_64 rng(o.seed);
   const bed::BedDiameters diameters = draw_diameters(o.distribution, o.particles, rng);
@@ -123,7 +121,15 @@ ProtocolResult settle_bed(const SettlingOptions& o, const ProgressCallback& prog
   release.gap = o.lattice_gap;
   release.jitter = o.lattice_jitter;
   release.reference_diameter_m = D;
-  const LatticeBed lattice = release_on_lattice(diameters.diameter_m, release, rng);
+  return release_on_lattice(diameters.diameter_m, release, rng);
+}
+
+ProtocolResult settle_bed(const SettlingOptions& o, const ProgressCallback& progress, const ProtocolCheckpoint* resume) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  validate(o);
+  const LatticeBed lattice = settling_release(o);
+  const double D = lattice.bed.reference_diameter_m;
 
   dem::Particles particles;
   particles.reserve(lattice.bed.size());

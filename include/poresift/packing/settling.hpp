@@ -49,6 +49,7 @@
 
 #include "poresift/packing/equilibrium.hpp"
 #include "poresift/packing/fire.hpp"
+#include "poresift/packing/lattice_release.hpp"
 #include "poresift/packing/protocol.hpp"
 #include "poresift/bed/size_distribution.hpp"
 #include "poresift/contact/material.hpp"
@@ -85,6 +86,10 @@ struct SettlingOptions {
   static std::vector<SettlingStage> default_settling_stages();
 };
 
+// The state the stages start from: the recipe's diameters (drawn from its seed) on the release
+// lattice, at rest, floor at z = 0 (what settle_bed releases; io/lammps_deck.hpp writes it for
+// LAMMPS). bed.reference_diameter_m is D. Validates first.
+LatticeBed settling_release(const SettlingOptions& options);
 // Validates (std::invalid_argument naming the field), then runs the stages. A checkpoint from an
 // earlier call with the same options continues it.
 ProtocolResult settle_bed(const SettlingOptions& options, const ProgressCallback& progress = {},
