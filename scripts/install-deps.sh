@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-scipy
   python3-dev pybind11-dev python3-pytest python3-pandas python3-nbclient python3-nbformat python3-ipykernel
+  lammps  # /usr/bin/lmp: tests/cli/test_bed_lammps_cli.py runs the decks of `poresift bed --export-lammps`
 )
 
 missing=()

@@ -111,6 +111,15 @@ if(PORESIFT_BUILD_APPS)
   set_tests_properties(cli.bed PROPERTIES LABELS cli TIMEOUT 300)
 endif()
 
+# `poresift bed --export-lammps`: the deck run by LAMMPS (lmp, scripts/install-deps.sh) builds the bed
+# poresift builds, within the seed-to-seed scatter (tests/cli/test_bed_lammps_cli.py).
+if(PORESIFT_BUILD_APPS)
+  add_test(NAME cli.bed_lammps
+           COMMAND ${PORESIFT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bed_lammps_cli.py $<TARGET_FILE:poresift>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/lammps ${PROJECT_SOURCE_DIR}/studies/beds)
+  set_tests_properties(cli.bed_lammps PROPERTIES LABELS cli TIMEOUT 600)
+endif()
+
 # The golden set: every command's JSON and files on small inputs, byte for byte (tests/regression/README.md).
 if(PORESIFT_BUILD_APPS)
   add_test(NAME regression.golden

@@ -178,8 +178,9 @@ std::string settling_deck(const packing::SettlingOptions& o, const packing::Latt
     s += fmt::format("print           \"poresift: stage {} static at step $(step), KE ratio ${{ke_ratio}}, unbalanced-force ratio ${{ufr}}\"\n\n",
                      n);
   }
-  s += "# The frozen bed: positions and radii, box bounds pp pp fm, SI units (io::read_bed).\n"
-       "write_dump      all custom bed.dump id type x y z radius modify sort id units yes\n";
+  s += "# The frozen bed: positions and radii, box bounds pp pp fm, SI units (io::read_bed); every digit,\n"
+       "# since the contacts overlap by ~1e-5 D, below the default format's 6 significant digits.\n"
+       "write_dump      all custom bed.dump id type x y z radius modify sort id units yes format float %.17g\n";
   return s;
 }
 
