@@ -58,7 +58,7 @@ std::string linear_coefficients(const packing::SettlingStage& stage, const conta
 }
 
 std::string settling_deck(const packing::SettlingOptions& o, const packing::LatticeBed& lattice,
-                          const packing::BedRecipe& recipe) {
+                          const packing::BedRecipe& recipe, const std::filesystem::path& dir) {
   const bed::Bed& b = lattice.bed;
   const double D = b.reference_diameter_m;
   double lifting = 0.0;
@@ -70,7 +70,7 @@ std::string settling_deck(const packing::SettlingOptions& o, const packing::Latt
 
   std::string s;
   s += fmt::format(
-      "# LAMMPS input deck written by `poresift bed --config {} --particles {} --export-lammps`.\n"
+      "# LAMMPS input deck written by `poresift bed --config {} --particles {} --seed {} --export-lammps {}`.\n"
       "# Recipe: {}\n"
       "# Run it in this directory: mpirun -np P lmp -in in.bed (LAMMPS with GRANULAR; checked with\n"
       "# 29 Sep 2021). It reads bed.data (the release lattice poresift's settling starts from) and\n"
@@ -102,7 +102,7 @@ std::string settling_deck(const packing::SettlingOptions& o, const packing::Latt
       "#   - at a change of stiffness the floor's fix is redefined, so its contacts' tangential\n"
       "#     springs restart from zero (the pairs' springs keep their stretch, as in poresift);\n"
       "#   - a stage that is not static after max_time_s ends the run with an error, as in poresift.\n\n",
-      recipe.source.string(), b.size(), packing::describe(o), beta, num(o.material.restitution), tsuji_e, alpha,
+      recipe.source.string(), b.size(), o.seed, dir.string(), packing::describe(o), beta, num(o.material.restitution), tsuji_e, alpha,
       num(o.material.friction), num(o.gravity_m_s2), num(D), o.stages.front().criteria.moving_fraction);
 
   s += fmt::format(
@@ -213,7 +213,7 @@ LammpsDeckFiles write_lammps_deck(const std::filesystem::path& dir, const packin
   if (ec) throw std::runtime_error(fmt::format("cannot create directory '{}': {}", dir.string(), ec.message()));
   LammpsDeckFiles files{dir / "in.bed", dir / "bed.data", dir / "bed.dump"};
   write_file_atomically(files.data, data_file(lattice, o.material.density_kg_m3, recipe));
-  write_file_atomically(files.deck, settling_deck(o, lattice, recipe));
+  write_file_atomically(files.deck, settling_deck(o, lattice, recipe, dir));
   return files;
 }
 
