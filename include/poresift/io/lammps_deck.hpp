@@ -24,8 +24,8 @@
 // (poresift counts the floor too); a stiffened floor starts its contacts' tangential springs from
 // zero (fix wall/gran is redefined).
 //
-// Compression recipes are refused (std::invalid_argument): LAMMPS has no servo-controlled wall
-// of fix wall/gran's kind, see docs/beds.md.
+// Compression recipes are refused (std::invalid_argument): LAMMPS has no servo-controlled wall,
+// and what one assembled from its parts would need is in docs/beds.md.
 #include <cstddef>
 #include <filesystem>
 
