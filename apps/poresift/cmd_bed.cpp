@@ -179,7 +179,7 @@ Subcommand add_bed_command(CLI::App& root) {
                          ->check(positive_finite());
   o->seed_opt = app->add_option("--seed", o->seed, "Random seed (overrides the recipe's)")->check(nonnegative_finite());
   app->add_option("--export-lammps", o->export_lammps,
-                  "Write DIR/in.bed and DIR/bed.data, the recipe as a LAMMPS GRANULAR run (mpirun lmp -in in.bed\n"
+                  "Write DIR/in.bed and DIR/bed.data, a settling recipe as a LAMMPS GRANULAR run (mpirun lmp -in in.bed\n"
                   "inside DIR writes DIR/bed.dump), and exit without running it (docs/beds.md)");
   add_long_run_options(app, o->threads, o->resume, o->json, o->quiet, "Print one JSON object (the summary)");
   return {app, [o] { return run(*o); }};
