@@ -120,7 +120,97 @@ std::string stage_name(double pressure_pa, std::size_t iteration, bool target) {
   return s.str();
 }
 
+// The LS growth of step 1: the diameters drawn from the seed, the box between the walls.
+LsOptions ls_options(const CompressionOptions& o, double D) {
+  std::mt19937_64 rng(o.seed);
+  const bed::BedDiameters d = draw_diameters(o.distribution, o.particles, rng);
+  LsOptions ls;
+  ls.relative_diameters.resize(d.diameter_m.size());
+  for (std::size_t i = 0; i < d.diameter_m.size(); ++i) ls.relative_diameters[i] = d.diameter_m[i] / D;
+  ls.box = box_for_packing_fraction(ls.relative_diameters, {D, o.side_over_D, o.ls_box_packing_fraction, true});
+  ls.growth_rate = o.ls_growth_rate;
+  ls.jamming_pressure = o.ls_jamming_pressure;
+  ls.seed = o.seed;
+  ls.output_reference_diameter_m = D;
+  return ls;
+}
+
+// The pressure of the first relaxation: P, or with a target overlap and no first guess the
+// estimate's inverse (delta/D ~ P^(2/3)).
+double first_pressure(const CompressionOptions& o) {
+  double pressure = o.pressure_pa;
+  if (o.target_mean_overlap > 0.0 && !(pressure > 0.0)) {
+    const double D = reference_diameter(o.distribution);
+    const double at_1pa = force_balance_overlap_over_D(1.0, o.material, D, o.estimate_coordination, o.estimate_packing_fraction);
+    pressure = std::pow(o.target_mean_overlap / at_1pa, 1.5);
+  }
+  return pressure;
+}
+
+// Step 2's set-up for a bed `source` (the packing, or a checkpoint's state) between the walls at
+// its box's lo.z and hi.z, at pressure P.
+struct StartGeometry {
+  double pressure = 0.0;
+  double floor_z = 0.0;
+  double area = 0.0;
+  double height0 = 0.0;
+  double solid = 0.0;
+  double strain = 0.0;  // eps0, the pre-compression
+  double overlap_estimate = 0.0;
+  double lid_z = 0.0;
+  double time_step = 0.0;
+  dem::ServoControl servo;
+  double compressed_z(double z) const { return floor_z + (z - floor_z) * (1.0 - strain); }
+};
+
+StartGeometry start_geometry(const CompressionOptions& o, const bed::Bed& source, double pressure) {
+  const bed::Box& pbox = source.box;
+  if (!(pbox.periodic[0] && pbox.periodic[1]) || pbox.periodic[2]) refuse("the packing must be periodic in x and y, bounded in z");
+  const double D = reference_diameter(o.distribution);
+  StartGeometry g;
+  g.pressure = pressure;
+  g.floor_z = pbox.lo.z;
+  g.area = pbox.length(0) * pbox.length(1);
+  double d_min = std::numeric_limits<double>::infinity();
+  for (double r : source.radius) {
+    d_min = std::min(d_min, 2.0 * r);
+    g.solid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  }
+  g.height0 = pbox.length(2);
+  g.overlap_estimate =
+      force_balance_overlap_over_D(pressure, o.material, D, o.estimate_coordination, o.estimate_packing_fraction);
+  g.strain = strain_estimate(pressure, o, D);
+  g.lid_z = g.floor_z + g.height0 * (1.0 - g.strain);
+  g.servo = servo_for(pressure, g.strain, g.height0, g.area, o.material.density_kg_m3, o.estimate_packing_fraction,
+                      o.servo_time_crossings);
+  g.time_step = compression_time_step(o, d_min, g.overlap_estimate, D);
+  return g;
+}
+
 }  // namespace
+
+bed::Bed grow_compression_packing(const CompressionOptions& o) {
+  validate(o);
+  LsPacker packer(ls_options(o, reference_diameter(o.distribution)));
+  return packer.run().bed;
+}
+
+CompressionStart compression_start(const CompressionOptions& o, const bed::Bed& packing) {
+  validate(o);
+  const StartGeometry g = start_geometry(o, packing, first_pressure(o));
+  CompressionStart s;
+  s.bed = packing;
+  for (Vec3& x : s.bed.position) x.z = g.compressed_z(x.z);
+  s.pressure_pa = g.pressure;
+  s.strain = g.strain;
+  s.floor_z_m = g.floor_z;
+  s.lid_z_m = g.lid_z;
+  s.area_m2 = g.area;
+  s.time_step_s = g.time_step;
+  s.servo = g.servo;
+  s.mean_overlap_estimate = g.overlap_estimate;
+  return s;
+}
 
 bed::SizeDistribution CompressionOptions::monodisperse_4mm() {
   bed::SizeDistribution d;
@@ -192,16 +282,7 @@ CompressionResult compress_bed(const CompressionOptions& o, const ProgressCallba
   if (packing_in != nullptr) {
     packing = *packing_in;
   } else if (!resume_dem) {
-    std::mt19937_64 rng(o.seed);
-    const bed::BedDiameters d = draw_diameters(o.distribution, o.particles, rng);
-    LsOptions ls;
-    ls.relative_diameters.resize(d.diameter_m.size());
-    for (std::size_t i = 0; i < d.diameter_m.size(); ++i) ls.relative_diameters[i] = d.diameter_m[i] / D;
-    ls.box = box_for_packing_fraction(ls.relative_diameters, {D, o.side_over_D, o.ls_box_packing_fraction, true});
-    ls.growth_rate = o.ls_growth_rate;
-    ls.jamming_pressure = o.ls_jamming_pressure;
-    ls.seed = o.seed;
-    ls.output_reference_diameter_m = D;
+    LsOptions ls = ls_options(o, D);
     const auto t_ls = clock::now();
     LsPacker packer = resume != nullptr && resume->packing ? LsPacker(ls, *resume->packing) : LsPacker(ls);
     ProtocolProgress report;
@@ -240,42 +321,26 @@ CompressionResult compress_bed(const CompressionOptions& o, const ProgressCallba
   }
 
   // 2. The DEM bed: floor at the packing's lo.z, servo wall at its hi.z, pre-compressed.
-  const bed::Box& pbox = resume_dem ? resume->state.box : packing.box;
-  if (!(pbox.periodic[0] && pbox.periodic[1]) || pbox.periodic[2]) refuse("the packing must be periodic in x and y, bounded in z");
-  const double floor_z = pbox.lo.z;
-  const double area = pbox.length(0) * pbox.length(1);
-  const bed::Bed& source = resume_dem ? resume->state : packing;
-  double d_min = std::numeric_limits<double>::infinity(), solid = 0.0;
-  for (double r : source.radius) {
-    d_min = std::min(d_min, 2.0 * r);
-    solid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
-  }
-  const double height0 = pbox.length(2);
-  result.ls_packing_fraction = resume_dem ? std::numeric_limits<double>::quiet_NaN() : solid / (area * height0);
-
-  double pressure = o.pressure_pa;
-  if (target && !(pressure > 0.0)) {
-    // Invert the estimate: delta/D ~ P^(2/3).
-    const double at_1pa = force_balance_overlap_over_D(1.0, o.material, D, o.estimate_coordination, o.estimate_packing_fraction);
-    pressure = std::pow(o.target_mean_overlap / at_1pa, 1.5);
-  }
   std::size_t iteration = 0;
   double prev_p = 0.0, prev_overlap = 0.0;
   if (resume_dem) {
-    pressure = resume->pressure_pa;
     iteration = resume->overlap_search_step;
     prev_p = resume->previous_pressure_pa;
     prev_overlap = resume->previous_mean_overlap;
   }
-  const double overlap_est =
-      force_balance_overlap_over_D(pressure, o.material, D, o.estimate_coordination, o.estimate_packing_fraction);
-  const double eps0 = strain_estimate(pressure, o, D);
+  const bed::Bed& source = resume_dem ? resume->state : packing;
+  const StartGeometry start = start_geometry(o, source, resume_dem ? resume->pressure_pa : first_pressure(o));
+  const double floor_z = start.floor_z;
+  const double area = start.area;
+  const double solid = start.solid;
+  double pressure = start.pressure;
+  result.ls_packing_fraction = resume_dem ? std::numeric_limits<double>::quiet_NaN() : solid / (area * start.height0);
 
   dem::Particles particles;
   particles.reserve(source.size());
   for (std::size_t i = 0; i < source.size(); ++i) {
     Vec3 x = source.position[i];
-    if (!resume_dem) x.z = floor_z + (x.z - floor_z) * (1.0 - eps0);
+    if (!resume_dem) x.z = start.compressed_z(x.z);
     const double r = source.radius[i];
     particles.add(x, r, dem::sphere_mass(r, o.material.density_kg_m3), 0);
   }
@@ -288,21 +353,20 @@ CompressionResult compress_bed(const CompressionOptions& o, const ProgressCallba
     dem::Wall top;
     top.axis = 2;
     top.normal_positive = false;
-    top.position_m = floor_z + height0 * (1.0 - eps0);
+    top.position_m = start.lid_z;
     top.material = 0;
     top.motion = dem::WallMotion::servo;
-    top.servo = servo_for(pressure, eps0, height0, area, o.material.density_kg_m3, o.estimate_packing_fraction,
-                          o.servo_time_crossings);
+    top.servo = start.servo;
     walls.push_back(top);
   }
   dem::SimulationConfig config;
-  config.dt_s = compression_time_step(o, d_min, overlap_est, D);
+  config.dt_s = start.time_step;
   config.law = contact::HertzMindlinLaw::Parameters{};
   config.skin_m = o.skin_over_D * D;
   config.max_time_step_fraction = std::numeric_limits<double>::infinity();
   config.threads = o.threads;
-  bed::Box box = pbox;
-  box.hi.z = floor_z + height0;
+  bed::Box box = source.box;
+  box.hi.z = floor_z + start.height0;
   dem::Simulation sim(particles, std::vector<contact::Material>{o.material}, walls, box, config);
   std::vector<Vec3> check_reference;
   if (resume_dem && resume->dynamics) {

@@ -44,6 +44,7 @@
 #include "poresift/packing/protocol.hpp"
 #include "poresift/bed/size_distribution.hpp"
 #include "poresift/contact/material.hpp"
+#include "poresift/dem/walls.hpp"
 
 namespace poresift::packing {
 
@@ -108,6 +109,27 @@ struct CompressionResult {
 };
 CompressionResult compress_bed(const CompressionOptions& options, const ProgressCallback& progress = {},
                                const ProtocolCheckpoint* resume = nullptr, const bed::Bed* packing = nullptr);
+
+// The protocol's first two steps alone, for a bed another engine is to compress (io/lammps_deck.hpp).
+// Step 1: the LS packing compress_bed grows for these options (the same bed, bit for bit).
+bed::Bed grow_compression_packing(const CompressionOptions& options);
+
+// Step 2's starting state for `packing` (grown, or the recipe's packing file): the spheres at
+// rest, pre-compressed affinely by `strain` above the floor; the servo wall at lid_z_m with its
+// law v = G (P A - F) (servo.gain_m_s_n, servo.max_speed_m_s; A = area_m2); the time step. With a
+// target overlap, pressure_pa is the first pressure of the search.
+struct CompressionStart {
+  bed::Bed bed;  // box: the packing's (periodic x, y; z between the walls before compression)
+  double pressure_pa = 0.0;
+  double strain = 0.0;
+  double floor_z_m = 0.0;
+  double lid_z_m = 0.0;
+  double area_m2 = 0.0;
+  double time_step_s = 0.0;
+  dem::ServoControl servo;
+  double mean_overlap_estimate = 0.0;  // delta/D of force balance at the estimated z and phi
+};
+CompressionStart compression_start(const CompressionOptions& options, const bed::Bed& packing);
 
 std::string describe(const CompressionOptions& options);
 
