@@ -55,6 +55,8 @@ int export_lammps(const BedOptions& o, const packing::BedRecipe& config) {
     files = io::write_lammps_deck(o.export_lammps, config, config.particles());
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
+  } catch (const io::InputError& e) {
+    throw UsageError(std::string("compression.packing: ") + e.what());
   }
   if (o.json) {
     print_json({{"deck", files.deck.string()},
@@ -179,8 +181,9 @@ Subcommand add_bed_command(CLI::App& root) {
                          ->check(positive_finite());
   o->seed_opt = app->add_option("--seed", o->seed, "Random seed (overrides the recipe's)")->check(nonnegative_finite());
   app->add_option("--export-lammps", o->export_lammps,
-                  "Write DIR/in.bed and DIR/bed.data, a settling recipe as a LAMMPS GRANULAR run (mpirun lmp -in in.bed\n"
-                  "inside DIR writes DIR/bed.dump), and exit without running it (docs/beds.md)");
+                  "Write DIR/in.bed and DIR/bed.data, the recipe (settling, or compression at a given pressure) as a\n"
+                  "LAMMPS GRANULAR run (mpirun lmp -in in.bed inside DIR writes DIR/bed.dump), and exit without\n"
+                  "running it (docs/beds.md)");
   add_long_run_options(app, o->threads, o->resume, o->json, o->quiet, "Print one JSON object (the summary)");
   return {app, [o] { return run(*o); }};
 }

@@ -33,6 +33,20 @@ SEEDS = ("1", "2")
 # coordination by 0.08 (docs/beds.md), near this resolution, which is why the recipe has none.
 TOLERANCE = {"packing_fraction": 0.005, "coordination": 0.11, "Pp6": 0.016, "Pp7": 0.008}
 
+# The compression recipe (tests/data/lammps/ls-E1e9-P1e4-damped.toml, 1000 spheres): both engines
+# compress the same LS packing (the data file is poresift's pre-compressed starting state) by
+# ~1e-3 of strain, so a seed's two beds are one bed carried to rest by two engines, not two
+# realisations: the test compares each seed's pair. Each tolerance is 4 times the RMS of the
+# LAMMPS - poresift difference over seeds 1-8 (2026-12-25): phi 1.49e-5, mean delta/D 1.57e-6,
+# coordination 0.0072, P_p(6) 2.9e-4, P_p(6.4) 1.3e-4 (P_p(7) is 1 in these beds; the passing
+# curve rises from 0.84 at R = 6 to 0.996 at 6.5). For scale, the seed-to-seed standard deviation
+# of poresift's beds (seeds 1-8): phi 0.0015, delta/D 1.0e-5 (of 5.8e-4), coordination 0.028,
+# P_p(6) 0.0079, P_p(6.4) 0.0027, so every tolerance but the coordination's is a fraction of it: a
+# bed not made from this packing fails. What it catches: delta/D ~ (P/E*)^(2/3), so a load or
+# modulus off by 1.6 % moves the mean overlap by the tolerance.
+COMPRESSION_TOLERANCE = {"packing_fraction": 6e-5, "mean_overlap": 6.3e-6, "coordination": 0.029, "Pp6": 0.0012,
+                         "Pp6.4": 0.00052}
+
 
 def tsuji_alpha(e):
     return 1.2728 - 4.2783 * e + 11.087 * e**2 - 22.348 * e**3 + 27.467 * e**4 - 18.022 * e**5 + 4.8218 * e**6
@@ -46,12 +60,14 @@ def interpolate(xs, ys, x):
     raise AssertionError(f"R = {x} is beyond the passing curve (up to {xs[-1]})")
 
 
-def bed_statistics(bed):
+def bed_statistics(bed, radii=(6.0, 7.0)):
     t = run_json("throats", bed, "--no-plot")
     pp = t["passing_probability"]
-    return {"packing_fraction": t["packing_fraction"], "coordination": t["coordination"],
-            "Pp6": interpolate(pp["R"], pp["Pp"], 6.0), "Pp7": interpolate(pp["R"], pp["Pp"], 7.0),
-            "n_spheres": t["n_spheres"]}
+    s = {"packing_fraction": t["packing_fraction"], "coordination": t["coordination"],
+         "mean_overlap": t["mean_overlap"], "n_spheres": t["n_spheres"]}
+    for r in radii:
+        s[f"Pp{r:g}"] = interpolate(pp["R"], pp["Pp"], r)
+    return s
 
 
 class BedLammps(unittest.TestCase):
@@ -59,6 +75,7 @@ class BedLammps(unittest.TestCase):
         self.tmp = tempfile.TemporaryDirectory(prefix="poresift_bed_lammps_")
         self.dir = self.tmp.name
         self.recipe = os.path.join(DATA, "settled-w0.2-damped.toml")
+        self.compression = os.path.join(DATA, "ls-E1e9-P1e4-damped.toml")
 
     def tearDown(self):
         self.tmp.cleanup()
@@ -67,10 +84,11 @@ class BedLammps(unittest.TestCase):
         return run_json("bed", "--config", self.recipe, "--particles", PARTICLES, "--export-lammps", out, *extra)
 
     def test_usage_errors(self):
-        code, _, err = run("bed", "--config", os.path.join(BEDS, "ls-E1e9-P1e3.toml"), "--export-lammps",
+        code, _, err = run("bed", "--config", os.path.join(BEDS, "ls-target-overlap-1pct.toml"), "--export-lammps",
                            os.path.join(self.dir, "ls"))
         self.assertEqual(code, 2)
-        self.assertIn("only settling recipes", err)
+        self.assertIn("target_mean_overlap needs poresift's pressure search", err)
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "ls")), "nothing is written for a refused recipe")
         code, _, err = run("bed", "--config", self.recipe, "--export-lammps", os.path.join(self.dir, "r"), "--resume",
                            os.path.join(self.dir, "checkpoint.json"))
         self.assertEqual(code, 2)
@@ -105,13 +123,53 @@ class BedLammps(unittest.TestCase):
         self.assertIn("fix             halt_1 all halt", deck)
         self.assertIn("write_dump      all custom bed.dump id type x y z radius", deck)
 
-    def test_lammps_bed_matches_poresift_bed(self):
+    def test_compression_deck_and_contact_map(self):
+        out = os.path.join(self.dir, "ls-deck")
+        j = run_json("bed", "--config", self.compression, "--particles", PARTICLES, "--export-lammps", out)
+        self.assertEqual(j["n_particles"], 1000)
+        with open(j["data"]) as f:
+            data = f.read()
+        self.assertIn("\n1000 atoms\n1 atom types\n", data)  # the lid's point is created by the deck
+        # The data file is poresift's own starting state: the LS packing (jammed: its contacts touch),
+        # pre-compressed, so that it reads back as a bed whose contacts overlap.
+        t = run_json("throats", j["data"], "--periodic", "xy", "--no-plot")
+        self.assertEqual(t["n_spheres"], 1000)
+        self.assertGreater(t["mean_overlap"], 1e-5)
+        with open(j["deck"]) as f:
+            deck = f.read()
+        E, nu, e, mu = 1e9, 0.3, 0.8, 0.5
+        e_star = E / (2 * (1 - nu * nu))
+        g_star = E / (4 * (2 - nu) * (1 + nu))
+        beta = math.log(e) / math.sqrt(math.log(e) ** 2 + math.pi**2)
+        pair = [line.split() for line in deck.splitlines() if line.startswith("pair_coeff")]
+        self.assertEqual(len(pair), 1)
+        walls = [line.split() for line in deck.splitlines() if "wall/gran" in line and line.startswith("fix")]
+        self.assertEqual([w[3] for w in walls], ["wall/gran", "wall/gran/region"])  # the floor, the lid
+        for c, modulus in [(pair[0][3:], E)] + [(w[5:], E / (1 + nu)) for w in walls]:
+            self.assertEqual(c[0], "hertz/material")
+            # LAMMPS's pairs take E* = E / (2 (1 - nu^2)) from E, its walls E' / (2 (1 - nu)).
+            self.assertAlmostEqual(float(c[1]), modulus, delta=1e-12 * E)
+            self.assertEqual(float(c[3]), nu)
+            self.assertEqual(c[4:6], ["tangential", "mindlin"])
+            self.assertAlmostEqual(float(c[6]), 8 * g_star, delta=1e-9 * g_star)
+            # gamma_t / gamma_n = sqrt(S_t / S_n) = 2 sqrt(G*/E*); alpha(e') = -sqrt(5) beta.
+            self.assertAlmostEqual(float(c[7]), 2 * math.sqrt(g_star / e_star), places=12)
+            self.assertEqual(float(c[8]), mu)
+            self.assertAlmostEqual(tsuji_alpha(float(c[2])), -math.sqrt(5) * beta, places=12)
+            self.assertIn("damping tsuji limit_damping", " ".join(c))
+        self.assertNotIn("fix             gravity", deck)
+        self.assertIn("fix             lid_motion lid_atom move variable NULL NULL NULL NULL NULL v_lid_vz", deck)
+        self.assertIn("write_dump      bed custom bed.dump", deck)
+
+    def run_lammps(self, recipe, prefix, last_stage):
+        """Exports `recipe` for each of SEEDS into DIR/PREFIX-SEED and runs the decks, two at a time."""
         self.assertIsNotNone(LMP, "lmp not found: install Debian's lammps (scripts/install-deps.sh); this test "
                                   "runs the deck of `poresift bed --export-lammps`")
         runs = []
         for seed in SEEDS:
-            out = os.path.join(self.dir, "lammps-" + seed)
-            self.export(out, "--seed", seed)
+            out = os.path.join(self.dir, prefix + seed)
+            run_json("bed", "--config", recipe, "--particles", PARTICLES, "--seed", seed, "--export-lammps", out,
+                     timeout=120)
             log = open(os.path.join(out, "screen.txt"), "w")
             runs.append((out, log, subprocess.Popen([LMP, "-in", "in.bed", "-log", "log.lammps"], cwd=out, stdout=log,
                                                     stderr=subprocess.STDOUT)))
@@ -121,7 +179,34 @@ class BedLammps(unittest.TestCase):
             with open(os.path.join(out, "screen.txt")) as f:
                 screen = f.read()
             self.assertEqual(code, 0, f"lmp failed in {out}:\n{screen[-3000:]}")
-            self.assertIn("poresift: stage 2 static", screen)
+            self.assertIn(f"poresift: stage {last_stage} static", screen)
+
+    def test_compressed_lammps_bed_matches_poresift_bed(self):
+        self.run_lammps(self.compression, "ls-lammps-", 1)
+        report, failures = [], []
+        for seed in SEEDS:
+            out = os.path.join(self.dir, "ls-lammps-" + seed)
+            with open(os.path.join(out, "screen.txt")) as f:
+                line = [l for l in f.read().splitlines() if l.startswith("poresift: stage 1 static")][0]
+            lid = float(line.split("lid pressure ")[1].split()[0])
+            self.assertLess(abs(lid / 1e4 - 1), 1e-3, line)  # the servo held P = 1e4 Pa
+            lammps = bed_statistics(os.path.join(out, "bed.dump"), (6.0, 6.4))
+            self.assertEqual(lammps["n_spheres"], 1000)  # the lid's point is not in the dump
+            bed = os.path.join(self.dir, "ls-poresift-" + seed)
+            run_json("bed", "--config", self.compression, "--particles", PARTICLES, "--seed", seed, "--out", bed,
+                     "--quiet", timeout=300)
+            own = bed_statistics(os.path.join(bed, "bed.csv"), (6.0, 6.4))
+            for key, tol in COMPRESSION_TOLERANCE.items():
+                d = lammps[key] - own[key]
+                report.append(f"seed {seed} {key}: LAMMPS {lammps[key]:.6g} poresift {own[key]:.6g} (diff {d:+.3g}, "
+                              f"tolerance {tol})")
+                if not abs(d) < tol:
+                    failures.append(report[-1])
+        print("\n".join(report), file=sys.stderr)
+        self.assertEqual(failures, [], "\n".join(report))
+
+    def test_lammps_bed_matches_poresift_bed(self):
+        self.run_lammps(self.recipe, "lammps-", 2)
         lammps, own = [], []
         for seed in SEEDS:
             dump = os.path.join(self.dir, "lammps-" + seed, "bed.dump")

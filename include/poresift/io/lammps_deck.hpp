@@ -1,8 +1,10 @@
 #pragma once
 // A bed recipe as a LAMMPS run (`poresift bed --export-lammps DIR`): DIR/in.bed, an input deck
 // for LAMMPS's GRANULAR package (checked with LAMMPS 29 Sep 2021), and DIR/bed.data, the state
-// the recipe's protocol starts from (packing::settling_release: the diameters on the release
-// lattice). `mpirun lmp -in in.bed`, run inside DIR, carries out the protocol's stages and writes
+// the recipe's protocol starts from: for settling packing::settling_release (the diameters on the
+// release lattice), for compression packing::compression_start (the LS packing grown from the
+// seed, packing::grow_compression_packing, or the recipe's packing file, pre-compressed).
+// `mpirun lmp -in in.bed`, run inside DIR, carries out the protocol's stages and writes
 // DIR/bed.dump (dump custom: id type x y z radius, box bounds "pp pp fm", units si), which
 // `poresift throats` and `poresift percolate --bed` read (io/lammps.hpp).
 //
@@ -23,9 +25,15 @@
 // (poresift: the elastic part, walls included); rattlers are spheres with < 2 pair contacts
 // (poresift counts the floor too); a stiffened floor starts its contacts' tangential springs from
 // zero (fix wall/gran is redefined).
-//
-// Compression recipes are refused (std::invalid_argument): LAMMPS has no servo-controlled wall,
-// and what one assembled from its parts would need is in docs/beds.md.
+// For compression: Hertz-Mindlin -> hertz/material E e' nu tangential mindlin 8G* 2 sqrt(G*/E*)
+// mu damping tsuji limit_damping, alpha(e') = -sqrt(5) beta (poresift's dashpot uses the tangent
+// stiffness 2 E* a, Tsuji's the secant (4/3) E* a); the walls get E / (1 + nu), since LAMMPS's
+// wall fixes take E* = E' / (2 (1 - nu)); the servo lid is a region plane under fix
+// wall/gran/region at the height of a point atom that fix move drives at the servo velocity
+// clamp(G (P A - F)) (F from the fix's contacts array); no gravity; one stage to static: KE of the
+// skeleton over a lower bound of the elastic energy (pair granular has none), the unbalanced-force
+// ratio and the lid pressure's error. A target-overlap recipe is refused (std::invalid_argument):
+// the pressure search is not exported.
 #include <cstddef>
 #include <filesystem>
 
@@ -41,7 +49,8 @@ struct LammpsDeckFiles {
 
 // Writes the deck and the data file of the recipe with `particles` spheres (the box scaled as
 // `poresift bed --particles` scales it) into `dir` (created if missing), each atomically. Throws
-// std::invalid_argument for a compression recipe or options the protocol refuses.
+// std::invalid_argument for a target-overlap recipe or options the protocol refuses, io::InputError
+// for a packing file that cannot be read.
 LammpsDeckFiles write_lammps_deck(const std::filesystem::path& dir, const packing::BedRecipe& recipe,
                                   std::size_t particles);
 
