@@ -41,7 +41,9 @@ std::size_t steps_for(double time_s, double dt_s) {
 // LAMMPS's atom types start at 1, poresift's at 0 or 1 (an LS packing's are 0): shifted by one
 // when there is a type 0.
 int lammps_type_offset(const bed::Bed& b) {
-  return !b.type.empty() && *std::min_element(b.type.begin(), b.type.end()) < 1 ? 1 - *std::min_element(b.type.begin(), b.type.end()) : 0;
+  if (b.type.empty()) return 0;
+  const int lowest = *std::min_element(b.type.begin(), b.type.end());
+  return lowest < 1 ? 1 - lowest : 0;
 }
 int lammps_type(const bed::Bed& b, std::size_t i) { return b.type.empty() ? 1 : b.type[i] + lammps_type_offset(b); }
 int lammps_type_count(const bed::Bed& b) {

@@ -181,6 +181,22 @@ class BedLammps(unittest.TestCase):
             self.assertEqual(code, 0, f"lmp failed in {out}:\n{screen[-3000:]}")
             self.assertIn(f"poresift: stage {last_stage} static", screen)
 
+    def check_packing_is_poresifts(self, deck_dir, packing_csv):
+        """The exported data file holds the LS packing poresift's own run compressed: the same recipe
+        with that run's packing.csv as its packing file exports the same atoms, digit for digit."""
+        with open(self.compression) as f:
+            recipe = f.read().replace('relaxation = "damped"', f'relaxation = "damped"\npacking = "{packing_csv}"')
+        path = os.path.join(self.dir, "with-packing.toml")
+        with open(path, "w") as f:
+            f.write(recipe)
+        out = os.path.join(self.dir, "with-packing")
+        run_json("bed", "--config", path, "--particles", PARTICLES, "--seed", SEEDS[0], "--export-lammps", out)
+
+        def atoms(d):
+            with open(os.path.join(d, "bed.data")) as f:
+                return f.read().split("Atoms # sphere")[1]
+        self.assertEqual(atoms(out), atoms(deck_dir))
+
     def test_compressed_lammps_bed_matches_poresift_bed(self):
         self.run_lammps(self.compression, "ls-lammps-", 1)
         report, failures = [], []
@@ -196,6 +212,8 @@ class BedLammps(unittest.TestCase):
             run_json("bed", "--config", self.compression, "--particles", PARTICLES, "--seed", seed, "--out", bed,
                      "--quiet", timeout=300)
             own = bed_statistics(os.path.join(bed, "bed.csv"), (6.0, 6.4))
+            if seed == SEEDS[0]:
+                self.check_packing_is_poresifts(out, os.path.join(bed, "packing.csv"))
             for key, tol in COMPRESSION_TOLERANCE.items():
                 d = lammps[key] - own[key]
                 report.append(f"seed {seed} {key}: LAMMPS {lammps[key]:.6g} poresift {own[key]:.6g} (diff {d:+.3g}, "
