@@ -81,6 +81,21 @@ target_link_libraries(poresift_core PUBLIC OpenMP::OpenMP_CXX)
 # fmt (Debian libfmt-dev) formats the reproduce plan's messages (src/study/paper_plan.cpp).
 find_package(fmt REQUIRED)
 target_link_libraries(poresift_core PRIVATE poresift_warnings CGAL::CGAL fmt::fmt)
+# TBB (Debian libtbb-dev) for CGAL's parallel triangulation of large beds (throats/tessellation);
+# optional: without it the tessellation runs on one thread, with the same results.
+option(PORESIFT_WITH_TBB "Parallel tessellation with TBB, where found" ON)
+set(PORESIFT_HAS_TBB OFF)
+if(PORESIFT_WITH_TBB)
+  find_package(TBB QUIET)
+  if(TBB_FOUND)
+    set(PORESIFT_HAS_TBB ON)
+    # What CGAL::TBB_support carries, on targets that the package config can find again.
+    target_compile_definitions(poresift_core PRIVATE CGAL_LINKED_WITH_TBB NOMINMAX)
+    target_link_libraries(poresift_core PRIVATE TBB::tbb TBB::tbbmalloc)
+  else()
+    message(STATUS "poresift: TBB not found, the tessellation runs on one thread")
+  endif()
+endif()
 # sqrt without errno: the contact kernels take several square roots per contact, and with errno
 # each carries a test and a call path that also blocks vectorisation. poresift never reads errno.
 target_compile_options(poresift_core PRIVATE -fno-math-errno)

@@ -88,8 +88,9 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// CPU time of this process (one thread): on a loaded machine it leaves out the time spent
-// waiting for a core, which wall time includes.
+// CPU time of this process, all its threads together: on a loaded machine it leaves out the
+// time spent waiting for a core, which wall time includes; with --threads 2 it is about twice
+// the wall time of a phase that runs on both.
 double cpu_seconds() {
   timespec t{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
@@ -192,24 +193,7 @@ Source load_source(const fs::path& dump) {
   return s;
 }
 
-// The tile repeated nx x ny times in x and y; ids stay unique.
-bed::Bed tile_bed(const bed::Bed& t, int nx, int ny) {
-  bed::Bed b;
-  b.box = t.box;
-  b.box.hi.x = t.box.lo.x + nx * t.box.length(0);
-  b.box.hi.y = t.box.lo.y + ny * t.box.length(1);
-  b.reference_diameter_m = t.reference_diameter_m;
-  const std::int64_t stride = t.id.empty() ? 0 : *std::max_element(t.id.begin(), t.id.end()) + 1;
-  b.reserve(t.size() * static_cast<std::size_t>(nx * ny));
-  for (int j = 0; j < ny; ++j) {
-    for (int i = 0; i < nx; ++i) {
-      const Vec3 shift{i * t.box.length(0), j * t.box.length(1), 0.0};
-      const std::int64_t k = i + static_cast<std::int64_t>(nx) * j;
-      for (std::size_t s = 0; s < t.size(); ++s) b.add(t.id[s] + k * stride, t.type[s], t.position[s] + shift, t.radius[s]);
-    }
-  }
-  return b;
-}
+bed::Bed tile_bed(const bed::Bed& t, int nx, int ny) { return bed::tile_xy(t, nx, ny); }
 
 // ---- the measurements ------------------------------------------------------------------------
 
@@ -264,8 +248,13 @@ Samples deserialize(const std::string& text) {
 }
 
 // End to end, as `poresift throats` runs it: read the file, then the whole study.
+// The analysis as the CLI runs it with --threads / --slabs (bench's --threads, --slabs).
+throats::AnalysisOptions g_analysis;
+
 Samples measure_end_to_end(const fs::path& path, int reps, int warmups) {
   Samples s;
+  study::ThroatStudyOptions options;
+  options.analysis = g_analysis;
   s["rss_start_kib"] = {status_kib("VmRSS")};
   for (int r = -warmups; r < reps; ++r) {
     const bool first = r == 0;
@@ -274,7 +263,7 @@ Samples measure_end_to_end(const fs::path& path, int reps, int warmups) {
     const double rss_before = status_kib("VmRSS");
     const Stopwatch watch;
     const bed::Bed bed = io::read_bed(path);
-    const study::ThroatStudy st = study::run_throat_study(bed);
+    const study::ThroatStudy st = study::run_throat_study(bed, options);
     Samples run;
     watch.record(run, "end_to_end_s");
     benchmark::DoNotOptimize(st.full_passage_R);
@@ -400,7 +389,9 @@ void cgal_floor(const std::vector<Sphere>& sites, Samples& s, bool first_rep) {
 // Each phase of the end-to-end run timed on its own, and the floor.
 Samples measure_breakdown(const fs::path& path, int reps, bool with_floor) {
   Samples s;
-  const throats::AnalysisOptions opt;
+  const throats::AnalysisOptions opt = g_analysis;
+  throats::TessellationOptions topt;
+  topt.threads = opt.threads;
   for (int r = 0; r < reps; ++r) {
     const bool first_rep = r == 0;
     cold_heap();
@@ -417,7 +408,7 @@ Samples measure_breakdown(const fs::path& path, int reps, bool with_floor) {
     {
       cold_heap();
       watch = Stopwatch();
-      const throats::Tessellated tess = throats::tessellate(bed, opt.tessellation, z_lo, z_hi);
+      const throats::Tessellated tess = throats::tessellate(bed, opt.tessellation, z_lo, z_hi, topt);
       watch.record(s, "tessellate_s");
       if (first_rep) {
         s["sites"] = {static_cast<double>(tess.site.size())};
@@ -653,9 +644,35 @@ void print_table(const std::vector<SizeReport>& reports) {
   }
 }
 
+// The 10^7-sphere case: the tile repeated in memory (no file: a CSV of 10^7 spheres is 1 GB to
+// write and parse, and the file reader is not what is measured), then run_throat_study with the
+// slabs or memory limit given, in a child of its own for its peak RSS. One run: minutes.
+Samples measure_huge(const bed::Bed& tile, int tiles) {
+  Samples s;
+  study::ThroatStudyOptions options;
+  options.analysis = g_analysis;
+  const Stopwatch build;
+  const bed::Bed bed = bed::tile_xy(tile, tiles, tiles);
+  build.record(s, "tile_s");
+  const Stopwatch watch;
+  const study::ThroatStudy st = study::run_throat_study(bed, options);
+  watch.record(s, "study_s");
+  s["spheres"] = {static_cast<double>(bed.size())};
+  s["throats"] = {static_cast<double>(st.analysis.throats.size())};
+  s["slabs"] = {static_cast<double>(st.analysis.slabs)};
+  s["ghost_margin_over_D"] = {st.analysis.ghost_margin_m / bed.reference_diameter()};
+  s["full_passage_R"] = {st.full_passage_R};
+  s["R_at_Pp_0999"] = {st.R_at_Pp_0999};
+  s["packing_fraction"] = {st.packing_fraction};
+  s["peak_rss_kib"] = {status_kib("VmHWM")};
+  return s;
+}
+
 struct Args {
   bool quick = false, only_e2e = false, table = false;
   int reps = 5, large_reps = 1, large_tiles = 24, small_tiles = 3;
+  int threads = 1, slabs = 1, huge_tiles = 0;
+  double memory_limit_gib = 0.0;
   std::string bed = std::string(PORESIFT_BENCH_DATA_DIR) + "/bed.dump";
 };
 
@@ -676,6 +693,10 @@ Args parse_args(int argc, char** argv) {
     else if (s == "--large-tiles") a.large_tiles = std::max(1, std::stoi(value()));
     else if (s == "--small-tiles") a.small_tiles = std::max(1, std::stoi(value()));
     else if (s == "--bed") a.bed = value();
+    else if (s == "--threads") a.threads = std::max(0, std::stoi(value()));
+    else if (s == "--slabs") a.slabs = std::max(1, std::stoi(value()));
+    else if (s == "--memory-limit") a.memory_limit_gib = std::stod(value());
+    else if (s == "--huge-tiles") a.huge_tiles = std::max(1, std::stoi(value()));
     else throw std::runtime_error("unknown argument " + std::string(s));
   }
   return a;
@@ -685,7 +706,35 @@ bool failed(const Samples& s) { return s.count("child_error") > 0; }
 
 int run_benchmarks(int argc, char** argv) {
   const Args args = parse_args(argc, argv);
+  g_analysis.threads = args.threads;
+  g_analysis.slabs = args.slabs;
+  g_analysis.memory_limit_gib = args.memory_limit_gib;
   const Source src = load_source(args.bed);
+  if (args.huge_tiles > 0) {
+    const Samples h = run_in_child([&] { return measure_huge(src.tile, args.huge_tiles); });
+    if (failed(h)) return 1;
+    std::printf("%s\n", JsonObject()
+                            .add("benchmark", "throats_huge")
+                            .add("threads", static_cast<double>(args.threads))
+                            .add("slabs_requested", static_cast<double>(args.slabs))
+                            .add("memory_limit_gib", args.memory_limit_gib)
+                            .add("tiles", static_cast<double>(args.huge_tiles))
+                            .add("spheres", first(h, "spheres"))
+                            .add("throats", first(h, "throats"))
+                            .add("slabs", first(h, "slabs"))
+                            .add("ghost_margin_over_D", first(h, "ghost_margin_over_D"))
+                            .add("tile_s", first(h, "tile_s"))
+                            .add("study_s", first(h, "study_s"))
+                            .add("study_cpu_s", first(h, "study_s_cpu"))
+                            .add("child_ru_maxrss_gib", first(h, "child_maxrss_kib") / (1024.0 * 1024.0))
+                            .add("full_passage_R", first(h, "full_passage_R"))
+                            .add("R_at_Pp_0999", first(h, "R_at_Pp_0999"))
+                            .add("packing_fraction", first(h, "packing_fraction"))
+                            .add("load_average_1min", load_average())
+                            .str()
+                            .c_str());
+    return 0;
+  }
   const fs::path dir = fs::temp_directory_path() / ("poresift_bench_throats_" + std::to_string(getpid()));
   fs::create_directories(dir);
   struct Cleanup {
@@ -779,6 +828,8 @@ int run_benchmarks(int argc, char** argv) {
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   JsonObject out;
   out.add("benchmark", "throats")
+      .add("threads", static_cast<double>(args.threads))
+      .add("slabs", static_cast<double>(args.slabs))
       .raw("source", source.str())
       .flag("quick", args.quick)
       .add("cores_online", static_cast<double>(sysconf(_SC_NPROCESSORS_ONLN)))

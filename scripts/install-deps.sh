@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   cmake make g++ pkg-config
-  libcli11-dev libfmt-dev nlohmann-json3-dev libtomlplusplus-dev libcgal-dev
+  libcli11-dev libfmt-dev nlohmann-json3-dev libtomlplusplus-dev libcgal-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-scipy
   python3-dev pybind11-dev python3-pytest python3-pandas python3-nbclient python3-nbformat python3-ipykernel

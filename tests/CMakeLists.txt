@@ -64,6 +64,7 @@ poresift_test_tier(validation
   validation/test_percolation_regimes.cpp
   validation/test_percolation_materials.cpp
   validation/test_throats_crystals.cpp
+  validation/test_tessellation_slabs.cpp
   validation/test_size_distribution_paper.cpp
   validation/test_bed_generation.cpp
 )

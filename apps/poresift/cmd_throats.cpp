@@ -37,6 +37,9 @@ struct ThroatsOptions {
   double exclude_top = 2.0;
   double reference_diameter = 0.0;
   double contact_tolerance = 1e-4;
+  int threads = 0;
+  int slabs = 1;
+  double memory_limit = 0.0;
   CLI::Option* timestep_opt = nullptr;
   CLI::Option* periodic_opt = nullptr;
 };
@@ -57,6 +60,7 @@ void print_table(const study::ThroatStudy& s, const std::vector<double>& request
                                                                                              : std::string("never (closed throats)"))
             << fmt::format("  P_p = 0.999 at     R = {:.4f}\n", s.R_at_Pp_0999)
             << fmt::format("  P_p = 0.9999 at    R = {:.4f}\n", s.R_at_Pp_09999);
+  if (a.slabs > 1) std::cout << fmt::format("  tessellated in     {} slabs along z\n", a.slabs);
   if (a.hidden_spheres > 0) std::cout << fmt::format("  hidden spheres     {} (no power cell)\n", a.hidden_spheres);
   std::cout << fmt::format("  configurations     LLL {:.4f}  SLL {:.4f}  SSL {:.4f}  SSS {:.4f}\n",
                            s.configuration_frequencies[0], s.configuration_frequencies[1], s.configuration_frequencies[2],
@@ -86,6 +90,11 @@ int run(const ThroatsOptions& o) {
   options.analysis.exclude_bottom_D = o.exclude_bottom;
   options.analysis.exclude_top_D = o.exclude_top;
   options.analysis.contact_tolerance_D = o.contact_tolerance;
+  if (o.slabs < 1) throw UsageError(fmt::format("--slabs: at least 1, got {}", o.slabs));
+  if (o.threads < 0) throw UsageError(fmt::format("--threads: 0 (every core) or more, got {}", o.threads));
+  options.analysis.threads = o.threads;
+  options.analysis.slabs = o.slabs;
+  options.analysis.memory_limit_gib = o.memory_limit;
 
   const bool talk = !o.quiet && isatty(STDERR_FILENO);
   bed::Bed bed;
@@ -154,6 +163,14 @@ Subcommand add_throats_command(CLI::App& root) {
   app->add_option("--contact-tolerance", o->contact_tolerance, "Gap, as a fraction of D, below which two spheres touch")
       ->check(nonnegative_finite())
       ->default_val(1e-4);
+  app->add_option("--threads", o->threads,
+                  "Threads of the tessellation (0: every core; results do not depend on it; beds of 50,000 spheres and more)")
+      ->default_val(0);
+  app->add_option("--slabs", o->slabs, "Cut the bed into N slabs along z, tessellated one at a time (less memory, the same throats)")
+      ->default_val(1);
+  app->add_option("--memory-limit", o->memory_limit,
+                  "GiB one tessellation may take: picks the slab count (at least --slabs) from an estimate of 1.2 KB per sphere")
+      ->check(positive_finite());
   app->add_flag("--no-plot", o->no_plot, "With --out, skip the PNG figures (no matplotlib run)");
   app->add_flag("--quiet", o->quiet, "No progress messages on standard error");
   return {app, [o] { return run(*o); }};

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace poresift::bed {
 
@@ -55,6 +56,26 @@ void wrap_into_box(Bed& bed) noexcept {
       if (c < lo) c = lo;
     }
   }
+}
+
+Bed tile_xy(const Bed& t, int nx, int ny) {
+  if (!t.box.periodic[0] || !t.box.periodic[1]) throw std::invalid_argument("a tile must be periodic in x and y");
+  if (nx < 1 || ny < 1) throw std::invalid_argument("a tiling needs at least one tile per axis");
+  Bed b;
+  b.box = t.box;
+  b.box.hi.x = t.box.lo.x + nx * t.box.length(0);
+  b.box.hi.y = t.box.lo.y + ny * t.box.length(1);
+  b.reference_diameter_m = t.reference_diameter_m;
+  const std::int64_t stride = t.id.empty() ? 0 : *std::max_element(t.id.begin(), t.id.end()) + 1;
+  b.reserve(t.size() * static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny));
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      const Vec3 shift{i * t.box.length(0), j * t.box.length(1), 0.0};
+      const std::int64_t k = i + static_cast<std::int64_t>(nx) * j;
+      for (std::size_t s = 0; s < t.size(); ++s) b.add(t.id[s] + k * stride, t.type[s], t.position[s] + shift, t.radius[s]);
+    }
+  }
+  return b;
 }
 
 }  // namespace poresift::bed

@@ -84,4 +84,10 @@ struct Bed {
 // Brings positions on periodic axes into [lo, hi). Bounded axes are left alone.
 void wrap_into_box(Bed& bed) noexcept;
 
+// A bed periodic in x and y repeated nx x ny times in x and y (ids offset per copy, so that they
+// stay unique): large beds for benchmarks and tests from a small settled one, without seams,
+// since the tile was settled periodic. Throws std::invalid_argument for a tile not periodic in
+// x and y or nx, ny < 1.
+Bed tile_xy(const Bed& tile, int nx, int ny);
+
 }  // namespace poresift::bed

@@ -49,6 +49,13 @@ struct AnalysisOptions {
   // bed's radius range.
   double small_radius_below_m = 0.0;
   bool clip_by_apexes = true;
+  // Large beds (throats/tessellation.hpp); neither changes a result, only the time and memory.
+  // Threads of the tessellation: 1 one, 0 every core.
+  int threads = 1;
+  // Slabs along z tessellated one at a time; with memory_limit_gib > 0, at least as many as keep
+  // one slab's triangulation within it (slabs_for_memory).
+  int slabs = 1;
+  double memory_limit_gib = 0.0;
 };
 
 struct Throat {
@@ -79,6 +86,7 @@ struct ThroatAnalysis {
   std::size_t cell_sides = 0;
   std::size_t hidden_spheres = 0;
   double ghost_margin_m = 0.0;
+  int slabs = 1;  // the slabs the tessellation was cut into
 };
 
 ThroatAnalysis analyze_throats(const bed::Bed& bed, const AnalysisOptions& options = {});
