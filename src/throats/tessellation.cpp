@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -30,7 +31,8 @@ using RegularVb = CGAL::Triangulation_vertex_base_with_info_3<std::uint32_t, K, 
 // whether the pass over the cells in build() has reached it. A struct, so that new cells start
 // at 0 (an integer info would be left uninitialised).
 struct CellCheck {
-  static constexpr std::uint8_t checked = 1, certain = 2, visited = 4;
+  // window: uncertain because of the spheres a slab did not see (not of the periodic images).
+  static constexpr std::uint8_t checked = 1, certain = 2, visited = 4, window = 8;
   std::uint8_t state = 0;
 };
 
@@ -121,11 +123,9 @@ struct Region {
   double own_lo = -kInf, own_hi = kInf;  // a facet's, cell's or sphere's first vertex z
   double z_lo = -kInf, z_hi = kInf;      // facets analysed: centroid z in [z_lo, z_hi]
   double win_lo = -kInf, win_hi = kInf;  // z of the sites this triangulation saw
-  // Vertices within `star` of [z_lo, z_hi] have every cell around them checked (see build()).
-  double star = 0.0;
   Vec3 bed_lo, bed_hi;  // extent of the bed's centres (the bounded axes' share of the sites)
   bool owns(double z) const { return z >= own_lo && z < own_hi; }
-  bool near(double z) const { return z >= z_lo - star && z <= z_hi + star; }
+  bool analysed(double z) const { return z >= z_lo && z <= z_hi; }
 };
 
 // The (ortho)sphere of a cell, and whether the point set could hold a conflicting point outside
@@ -135,8 +135,10 @@ struct Region {
 // their small part that reaches the spheres. That part must stay inside the copied region on
 // every periodic axis, and, for a slab, inside the z range of the sites it saw (wherever that
 // range leaves out spheres of the bed).
+enum class Certainty : std::uint8_t { certain, images, window };
+
 template <class Tr>
-bool cell_is_certain(const Tr& tr, typename Tr::Cell_handle c, const bed::Box& box, double margin, double r_max,
+Certainty cell_is_certain(const Tr& tr, typename Tr::Cell_handle c, const bed::Box& box, double margin, double r_max,
                      const Region& region) {
   const auto o = tr.dual(c);
   const auto& p0 = c->vertex(0)->point();
@@ -156,22 +158,32 @@ bool cell_is_certain(const Tr& tr, typename Tr::Cell_handle c, const bed::Box& b
     const double outside = std::max({below, above, 0.0});
     reach2 -= outside * outside;
   }
-  if (reach2 <= 0.0) return true;  // the ball misses every site
+  if (reach2 <= 0.0) return Certainty::certain;  // the ball misses every site
   const double reach = std::sqrt(reach2);
   for (int a = 0; a < 3; ++a) {
     if (!box.periodic[a]) continue;
     if (oc[a] - reach < bed::coordinate(box.lo, a) - margin || oc[a] + reach > bed::coordinate(box.hi, a) + margin) {
-      return false;
+      return Certainty::images;
     }
   }
-  // The spheres a slab did not see: centres in [bed_lo.z, win_lo) and (win_hi, bed_hi.z].
-  const double full = std::sqrt(full2);
-  if (region.win_lo > region.bed_lo.z && std::max({region.bed_lo.z - oc[2], oc[2] - region.win_lo, 0.0}) < full) return false;
-  if (region.win_hi < region.bed_hi.z && std::max({oc[2] - region.bed_hi.z, region.win_hi - oc[2], 0.0}) < full) return false;
-  return true;
+  // The spheres a slab did not see: centres in [bed_lo.z, win_lo) and (win_hi, bed_hi.z], and
+  // within the bed's extent on the other bounded axes.
+  double across2 = 0.0;
+  for (int a = 0; a < 2; ++a) {
+    if (box.periodic[a]) continue;
+    const double outside = std::max({bed::coordinate(region.bed_lo, a) - oc[a], oc[a] - bed::coordinate(region.bed_hi, a), 0.0});
+    across2 += outside * outside;
+  }
+  auto reaches = [&](double z0, double z1) {
+    const double dz = std::max({z0 - oc[2], oc[2] - z1, 0.0});
+    return across2 + dz * dz < full2;
+  };
+  if (region.win_lo > region.bed_lo.z && reaches(region.bed_lo.z, region.win_lo)) return Certainty::window;
+  if (region.win_hi < region.bed_hi.z && reaches(region.win_hi, region.bed_hi.z)) return Certainty::window;
+  return Certainty::certain;
 }
 
-enum class Built : std::uint8_t { ok, margin_too_small, star_too_small };
+enum class Built : std::uint8_t { ok, margin_too_small, window_too_small };
 
 template <class Tr>
 Tr triangulate(const Sites& sites, int threads) {
@@ -221,27 +233,37 @@ Built build(const bed::Bed& bed, const Sites& sites, double margin, const Region
     std::uint8_t& state = c->info().state;
     if (!(state & CellCheck::checked)) {
       state |= CellCheck::checked;
-      if (cell_is_certain(tr, c, bed.box, margin, r_max, region)) state |= CellCheck::certain;
+      const Certainty k = cell_is_certain(tr, c, bed.box, margin, r_max, region);
+      if (k == Certainty::certain) state |= CellCheck::certain;
+      if (k == Certainty::window) state |= CellCheck::window;
     }
     return (state & CellCheck::certain) != 0;
+  };
+  // Which margin to grow for an uncertain cell.
+  auto too_small = [](typename Tr::Cell_handle c) {
+    return (c->info().state & CellCheck::window) ? Built::window_too_small : Built::margin_too_small;
   };
   auto z_of = [&](std::uint32_t site) { return sites.sphere[site].center.z; };
   auto by_key = [&](std::uint32_t a, std::uint32_t b) { return sites.key[a] < sites.key[b]; };
   // About two kept interior facets per kept cell, and the bed's share of the cells is kept.
   out.facets.reserve(static_cast<std::size_t>(2.1 * static_cast<double>(tr.number_of_cells()) *
                                               static_cast<double>(bed.size()) / static_cast<double>(sites.sphere.size())));
+  // Completeness: a facet is listed from its first vertex's star, and a star whose cells are
+  // all certain is the whole bed's star (each certain cell is a cell of the whole bed, and the
+  // cells around a vertex close up). So the stars of the owned originals in the analysed range
+  // are checked as the pass goes, and after it those of the first vertices of analysed facets
+  // that lie outside the range (a facet's centroid is in the range, a vertex may be below or
+  // above it). Not every vertex near the range: under a free surface and above a floor the hull's
+  // flat cells have huge orthospheres that no margin makes certain.
+  std::vector<char> star_listed(sites.sphere.size(), 0);
+  std::vector<typename Tr::Vertex_handle> stars_left;
   for (auto c = tr.finite_cells_begin(); c != tr.finite_cells_end(); ++c) {
     c->info().state |= CellCheck::visited;
-    const std::array<std::uint32_t, 4> v{c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(),
-                                         c->vertex(3)->info()};
-    // Completeness: a facet is listed from its first vertex's star, and a star whose cells are
-    // all certain is the whole bed's star (each certain cell is a cell of the whole bed, and the
-    // cells around a vertex close up), so every cell around an owned vertex near the analysed
-    // range is checked. The periodic axes' copies of an original are its own star, translated.
+    const std::array<typename Tr::Vertex_handle, 4> vh{c->vertex(0), c->vertex(1), c->vertex(2), c->vertex(3)};
+    const std::array<std::uint32_t, 4> v{vh[0]->info(), vh[1]->info(), vh[2]->info(), vh[3]->info()};
     for (std::uint32_t site : v) {
-      if (sites.key[site].original() && region.owns(z_of(site)) && region.near(z_of(site)) && !certain(c)) {
-        return Built::margin_too_small;
-      }
+      const double z = z_of(site);
+      if (sites.key[site].original() && region.owns(z) && region.analysed(z) && !certain(c)) return too_small(c);
     }
     const std::uint32_t first = *std::min_element(v.begin(), v.end(), by_key);
     if (sites.key[first].original() && region.owns(z_of(first))) {
@@ -254,8 +276,9 @@ Built build(const bed::Bed& bed, const Sites& sites, double margin, const Region
     for (int i = 0; i < 4; ++i) {
       const auto n = c->neighbor(i);
       if (n->info().state & CellCheck::visited) continue;
-      std::array<std::uint32_t, 3> f{v[(i + 1) & 3], v[(i + 2) & 3], v[(i + 3) & 3]};
-      std::sort(f.begin(), f.end(), by_key);
+      std::array<int, 3> local{(i + 1) & 3, (i + 2) & 3, (i + 3) & 3};
+      std::sort(local.begin(), local.end(), [&](int a, int b) { return by_key(v[a], v[b]); });
+      const std::array<std::uint32_t, 3> f{v[local[0]], v[local[1]], v[local[2]]};
       if (!sites.key[f[0]].original() || !region.owns(z_of(f[0]))) continue;
       if (tr.is_infinite(n)) {
         ++out.hull_facets;
@@ -263,13 +286,25 @@ Built build(const bed::Bed& bed, const Sites& sites, double margin, const Region
       }
       // The centroid as analyze_throats computes it, from the sites in canonical order.
       const double zc = (z_of(f[0]) + z_of(f[1]) + z_of(f[2])) / 3.0;
-      if (zc >= region.z_lo && zc <= region.z_hi) {
-        if (!region.near(z_of(f[0]))) return Built::star_too_small;
-        if (!certain(c) || !certain(n)) return Built::margin_too_small;
+      if (region.analysed(zc)) {
+        if (!certain(c)) return too_small(c);
+        if (!certain(n)) return too_small(n);
+        if (!region.analysed(z_of(f[0])) && !star_listed[f[0]]) {
+          star_listed[f[0]] = 1;
+          stars_left.push_back(vh[local[0]]);
+        }
       }
       std::array<std::uint32_t, 2> apex{v[i], n->vertex(n->index(c))->info()};
       if (by_key(apex[1], apex[0])) std::swap(apex[0], apex[1]);
       out.facets.push_back({f, apex});
+    }
+  }
+  std::vector<typename Tr::Cell_handle> star;
+  for (const auto& vh : stars_left) {
+    star.clear();
+    tr.finite_incident_cells(vh, std::back_inserter(star));
+    for (const auto& c : star) {
+      if (!certain(c)) return too_small(c);
     }
   }
 
@@ -325,13 +360,13 @@ Built build_any(const bed::Bed& bed, const Sites& sites, double margin, const Re
   return build<Tr>(bed, sites, margin, region, out, 1);
 }
 
-// The margin (and the band of checked stars) grow until the check passes; `slab` picks the z
-// range that is kept and the sites seen: [own_lo - margin, own_hi + margin].
+// The margin grows until the check passes; with `windowed`, the sites seen are those within it
+// of the owned range in z, [own_lo - margin, own_hi + margin].
 Tessellated tessellate_region(const bed::Bed& bed, Tessellation kind, Region region, bool windowed,
                               const TessellationOptions& options) {
   if (bed.size() < 4) throw std::runtime_error("a tessellation needs at least 4 spheres");
   double margin = options.initial_margin_m > 0.0 ? options.initial_margin_m : 5.0 * bed.max_radius();
-  region.star = 4.0 * bed.max_radius();  // 2 D: more than a facet reaches below its centroid in a packing
+  double window_margin = options.initial_slab_margin_m > 0.0 ? options.initial_slab_margin_m : margin;
   region.bed_lo = region.bed_hi = bed.position.front();
   for (const Vec3& p : bed.position) {
     region.bed_lo = {std::min(region.bed_lo.x, p.x), std::min(region.bed_lo.y, p.y), std::min(region.bed_lo.z, p.z)};
@@ -348,8 +383,8 @@ Tessellated tessellate_region(const bed::Bed& bed, Tessellation kind, Region reg
   Tessellated out;
   for (int attempt = 0; attempt < 8; ++attempt) {
     if (windowed) {
-      region.win_lo = region.own_lo - margin;
-      region.win_hi = region.own_hi + margin;
+      region.win_lo = region.own_lo - window_margin;
+      region.win_hi = region.own_hi + window_margin;
     }
     Sites sites = make_sites(bed, margin, region.win_lo, region.win_hi);
     if (sites.sphere.size() < 4) {
@@ -357,7 +392,7 @@ Tessellated tessellate_region(const bed::Bed& bed, Tessellation kind, Region reg
       if (region.win_lo <= region.bed_lo.z && region.win_hi >= region.bed_hi.z) {
         throw std::runtime_error("a tessellation needs at least 4 spheres");
       }
-      margin *= 2.0;
+      window_margin *= 2.0;
       continue;
     }
     const Built built = kind == Tessellation::weighted_delaunay
@@ -372,11 +407,12 @@ Tessellated tessellate_region(const bed::Bed& bed, Tessellation kind, Region reg
       out.own_z_lo = region.own_lo;
       out.own_z_hi = region.own_hi;
       out.ghost_margin_m = margin;
+      out.slab_margin_m = windowed ? window_margin : 0.0;
       out.rebuilds = attempt;
       return out;
     }
-    if (built == Built::star_too_small) {
-      region.star *= 2.0;
+    if (built == Built::window_too_small) {
+      window_margin *= 2.0;
     } else {
       margin *= 2.0;
     }

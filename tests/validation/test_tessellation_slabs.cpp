@@ -70,20 +70,20 @@ void expect_same_throats(const ThroatAnalysis& a, const ThroatAnalysis& b) {
   EXPECT_EQ(a.hidden_spheres, b.hidden_spheres);
 }
 
-TEST(TessellationSlabs, UnionOfSlabsIsTheWholeBedFacetForFacet) {
-  const bed::Bed& b = big_bed();
-  ASSERT_EQ(b.size(), 100800u);
+// The slabs' facets, gathered, are the whole bed's, each once. initial_margin_m is made too
+// small on purpose: the check must catch it and grow the margin, or facets near the cuts would
+// be wrong or missing.
+void expect_union_is_whole(const bed::Bed& b, int slabs, double initial_margin_m, double initial_slab_margin_m) {
   const auto [z_lo, z_hi] = analysed_range(b);
   const Tessellated whole = tessellate(b, Tessellation::weighted_delaunay, z_lo, z_hi);
   std::vector<FacetId> want;
   append_analysed(whole, z_lo, z_hi, want);
   ASSERT_GT(want.size(), 10u * b.size() / 2);
 
-  // A margin of a quarter diameter is too small for most slabs: the check must catch it and
-  // grow the margin, or facets near the cuts would be wrong or missing.
   TessellationOptions options;
-  options.slabs = 4;
-  options.initial_margin_m = 0.25 * b.reference_diameter();
+  options.slabs = slabs;
+  options.initial_margin_m = initial_margin_m;
+  options.initial_slab_margin_m = initial_slab_margin_m;
   std::vector<FacetId> got;
   int rebuilt = 0;
   for (int k = 0; k < options.slabs; ++k) {
@@ -93,13 +93,24 @@ TEST(TessellationSlabs, UnionOfSlabsIsTheWholeBedFacetForFacet) {
     append_analysed(slab, z_lo, z_hi, got);
   }
   EXPECT_GT(rebuilt, 0);
-  // Each slab lists its own facets in canonical order; the union, in that order, is the whole.
   std::sort(got.begin(), got.end());
-  std::vector<FacetId> want_sorted = want;
-  std::sort(want_sorted.begin(), want_sorted.end());
+  std::sort(want.begin(), want.end());
   EXPECT_TRUE(std::adjacent_find(got.begin(), got.end()) == got.end()) << "a facet listed by two slabs";
-  ASSERT_EQ(got.size(), want_sorted.size());
-  EXPECT_TRUE(got == want_sorted);
+  ASSERT_EQ(got.size(), want.size());
+  EXPECT_TRUE(got == want);
+}
+
+TEST(TessellationSlabs, UnionOfSlabsIsTheWholeBedFacetForFacet) {
+  const bed::Bed& b = big_bed();
+  ASSERT_EQ(b.size(), 100800u);
+  expect_union_is_whole(b, 4, 0.25 * b.reference_diameter(), 0.0);
+}
+
+// Only the margin along z too small (the periodic images' margin is the default): the slabs'
+// own check must catch it (with both too small, the images' check alone would grow both).
+TEST(TessellationSlabs, TheMarginAlongZIsCheckedOnItsOwn) {
+  const bed::Bed b = bed::tile_xy(io::read_bed(PORESIFT_TEST_DATA_DIR "/liggghts/bed.dump"), 3, 3);
+  expect_union_is_whole(b, 5, 0.0, 0.2 * b.reference_diameter());
 }
 
 TEST(TessellationSlabs, ThroatsDoNotDependOnSlabsOrThreads) {

@@ -58,6 +58,9 @@ struct TessellationOptions {
   // Slabs along z, triangulated one at a time (bounded memory); 1: the whole bed at once.
   int slabs = 1;
   double initial_margin_m = 0.0;  // 0: 2.5 times the largest diameter
+  // The margin of spheres above and below a slab, checked and grown apart from the periodic
+  // images' margin; 0: the same as initial_margin_m.
+  double initial_slab_margin_m = 0.0;
 };
 
 // Below this many sites a parallel triangulation does not pay for its locks.
@@ -95,6 +98,7 @@ struct Tessellated {
 
   std::size_t hidden_spheres = 0;  // weighted Delaunay: spheres with an empty power cell (owned ones)
   double ghost_margin_m = 0.0;     // the margin finally used
+  double slab_margin_m = 0.0;      // a slab's margin along z finally used (0 without slabs)
   int rebuilds = 0;                // times the margin had to grow
 };
 
