@@ -1,7 +1,9 @@
-// Speed of the pore-throat analysis on one core. Targets (the issue): a 15,000-sphere bed in
-// under 0.5 s end to end (read the file, tessellate, constrictions, contacts, statistics) and a
-// 1,000,000-sphere bed in under 60 s and under 4 GiB. Reported against the floor that no
-// tessellation-based analysis can beat: CGAL's own construction of the same triangulation.
+// Speed of the pore-throat analysis, on one core unless --threads says otherwise. Targets (the
+// issue): a 15,000-sphere bed in under 0.5 s end to end (read the file, tessellate,
+// constrictions, contacts, statistics) and a 1,000,000-sphere bed in under 60 s and under
+// 4 GiB (issue 20: 8 s on 2 cores; 10^7 spheres within 16 GiB, --huge-tiles). Reported
+// against the floor that no tessellation-based analysis can beat: CGAL's own construction of the
+// same triangulation.
 //
 // Beds: the LIGGGHTS settled bed in tests/data/liggghts/bed.dump (1800 spheres, D = 5 mm, a
 // 10D x 10D box periodic in x and y) tiled periodically in x and y, 3 x 3 (16,200 spheres, close
@@ -27,10 +29,13 @@
 // ratios to the floor and the memory, and the targets. bench/README.md describes every field.
 //
 // Usage: bench_throats [--quick] [--reps N] [--large-reps N] [--large-tiles N] [--small-tiles N]
-//                      [--bed PATH] [--only-e2e] [--table]
+//                      [--bed PATH] [--only-e2e] [--table] [--threads N] [--slabs N]
+//                      [--memory-limit GiB] [--huge-tiles N]
 //   --quick (or PORESIFT_BENCH_QUICK=1): skip the 1M bed.   --only-e2e: the small bed end to
 //   end, once, nothing else (for valgrind --tool=callgrind).   --table: a readable table instead
-//   of the JSON line.
+//   of the JSON line.   --threads, --slabs, --memory-limit: as `poresift throats` (issue 20: the
+//   parallel and slab-by-slab tessellation).   --huge-tiles N: only the tile repeated N x N
+//   (75: 10^7 spheres) in memory, run once in a child, its time and peak RSS.
 #include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>

@@ -212,14 +212,18 @@ def throats(bed: Union[Bed, PathLike], *, R: Optional[Sequence[float]] = None, t
             exclude_bottom: float = 2.0, exclude_top: float = 2.0, reference_diameter: Optional[float] = None,
             contact_tolerance: float = 1e-4, out: Optional[PathLike] = None, plot: bool = False,
             format: str = "auto", periodic: str = "xy", timestep: Optional[int] = None,
+            threads: int = 0, slabs: int = 1, memory_limit: float = 0.0,
             progress: Any = None) -> Throats:
     """The pore throats of a bed (`poresift throats BED`): a poresift.Bed or a bed file (poresift CSV,
     LAMMPS dump or data). R: size ratios whose P_p the summary names. exclude_bottom / exclude_top:
-    bands left out at the floor and the free surface [D]. out: also write the CLI's files there."""
+    bands left out at the floor and the free surface [D]. out: also write the CLI's files there.
+    threads, slabs, memory_limit (GiB): as --threads, --slabs, --memory-limit; the results do not
+    depend on them."""
     label = os.fspath(bed) if isinstance(bed, (str, os.PathLike)) else ""
     b = _as_bed(bed, format, periodic, timestep)
     run = ThroatStudyRun(b, tessellation=tessellation, exclude_bottom=exclude_bottom, exclude_top=exclude_top,
-                         contact_tolerance=contact_tolerance, reference_diameter=reference_diameter)
+                         contact_tolerance=contact_tolerance, reference_diameter=reference_diameter,
+                         threads=threads, slabs=slabs, memory_limit=memory_limit)
     with Progress(progress, "throats") as p:
         run.run(p.callback)
     result = Throats(run, R or [], label)

@@ -101,12 +101,19 @@ void bind_throats(py::module_& m) {
 
   py::class_<study::ThroatStudyRun>(m, "ThroatStudyRun", "The throat study of one bed (study::ThroatStudyRun).")
       .def(py::init([](const bed::Bed& b, const std::string& tessellation, double exclude_bottom, double exclude_top,
-                       double contact_tolerance, std::optional<double> reference_diameter) {
+                       double contact_tolerance, std::optional<double> reference_diameter, int threads, int slabs,
+                       double memory_limit) {
              study::ThroatStudyOptions o;
              o.analysis.tessellation = enum_value(throats::kTessellationNames, tessellation, "tessellation");
              o.analysis.exclude_bottom_D = exclude_bottom;
              o.analysis.exclude_top_D = exclude_top;
              o.analysis.contact_tolerance_D = contact_tolerance;
+             if (threads < 0) raise_input_error(fmt::format("threads: 0 (every core) or more, got {}", threads));
+             if (slabs < 1) raise_input_error(fmt::format("slabs: at least 1, got {}", slabs));
+             if (!(memory_limit >= 0.0) || !std::isfinite(memory_limit)) raise_input_error("memory_limit: GiB, finite and >= 0");
+             o.analysis.threads = threads;
+             o.analysis.slabs = slabs;
+             o.analysis.memory_limit_gib = memory_limit;
              bed::Bed copy = b;
              if (reference_diameter) {
                if (!(*reference_diameter > 0.0)) raise_input_error("reference_diameter: expected D > 0 m");
@@ -118,7 +125,8 @@ void bind_throats(py::module_& m) {
              return refusing("bed", [&] { return study::ThroatStudyRun(std::move(copy), o); });
            }),
            py::arg("bed"), py::arg("tessellation") = "weighted", py::arg("exclude_bottom") = 2.0,
-           py::arg("exclude_top") = 2.0, py::arg("contact_tolerance") = 1e-4, py::arg("reference_diameter") = py::none())
+           py::arg("exclude_top") = 2.0, py::arg("contact_tolerance") = 1e-4, py::arg("reference_diameter") = py::none(),
+           py::arg("threads") = 0, py::arg("slabs") = 1, py::arg("memory_limit") = 0.0)
       .def(
           "run",
           [](study::ThroatStudyRun& run, py::object progress) {
