@@ -10,9 +10,12 @@
 // original sphere (image 0). Translating a facet by a period translates all its images alike, so
 // exactly one instance of each passes. The margin is checked, not assumed: every kept cell's
 // empty (ortho)sphere must lie inside the copied region, else the margin grows and the
-// tessellation is rebuilt. The check covers the cells and facets whose centroid lies in the slab
-// [z_lo, z_hi] that will be analysed: at a free surface or a floor the hull's flat cells have
-// huge circumspheres and are uncertain whatever the margin, and are excluded from analysis anyway.
+// tessellation is rebuilt. The check covers what the slab [z_lo, z_hi] that will be analysed
+// rests on: the two cells of each facet whose centroid lies in it, and every cell around an
+// original sphere in it or around a first vertex of such a facet (so that no facet of the bed is
+// missing from the list, not only that the listed ones are right). At a free surface or a floor
+// the hull's flat cells have huge circumspheres and are uncertain whatever the margin, and are
+// excluded from analysis anyway.
 // (CGAL's own periodic triangulations need a cubic box periodic in all three axes; the paper's
 // beds are 20D x 20D x 30D, periodic in x and y only.)
 //
