@@ -63,3 +63,34 @@ def test_a_bed_too_small_is_refused():
         poresift.throats(b, progress=False)
     with pytest.raises(poresift.InputError, match="tessellation: 'voronoi'; allowed: weighted, delaunay"):
         poresift.throats(b, tessellation="voronoi", progress=False)
+
+
+def test_cli_throats_do_not_depend_on_threads_or_slabs(cli, settled_bed_path, tmp_path):
+    # The settled bed (400 spheres, two sizes) tiled 13 x 13 in x and y: 67,600 spheres, past the
+    # 50,000 sites from which --threads 2 takes CGAL's parallel triangulation.
+    lines = settled_bed_path.read_text().splitlines()
+    header = [l for l in lines if l.startswith("#")]
+    lo = [float(v) for v in next(l for l in header if l.startswith("# box_lo:")).split(":")[1].split()]
+    hi = [float(v) for v in next(l for l in header if l.startswith("# box_hi:")).split(":")[1].split()]
+    rows = list(csv.DictReader([l for l in lines if not l.startswith("#")]))
+    n = 13
+    L = [hi[0] - lo[0], hi[1] - lo[1]]
+    out = [l for l in header if not l.startswith("# box_hi:")]
+    out.insert(2, f"# box_hi: {lo[0] + n * L[0]!r} {lo[1] + n * L[1]!r} {hi[2]!r}")
+    out.append("id,type,x,y,z,r")
+    for j in range(n):
+        for i in range(n):
+            k = i + n * j
+            for r in rows:
+                out.append(f"{int(r['id']) + k * len(rows)},{r['type']},{float(r['x']) + i * L[0]!r},"
+                           f"{float(r['y']) + j * L[1]!r},{r['z']},{r['r']}")
+    bed = tmp_path / "tiled.csv"
+    bed.write_text("\n".join(out) + "\n")
+    runs = {"one": ["--threads", "1"], "two": ["--threads", "2"], "slabs": ["--threads", "2", "--slabs", "3"]}
+    for name, args in runs.items():
+        cli("throats", bed, *args, "--out", tmp_path / name, "--no-plot", "--quiet", "--json")
+    want = (tmp_path / "one" / "throats.csv").read_bytes()
+    assert want.count(b"\n") > 10 * 67600 // 2
+    for name in ("two", "slabs"):
+        for f in ("throats.csv", "summary.json", "passing_probability.csv"):
+            assert (tmp_path / name / f).read_bytes() == (tmp_path / "one" / f).read_bytes(), (name, f)
