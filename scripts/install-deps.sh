@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   cmake make g++ pkg-config
-  libcli11-dev libfmt-dev nlohmann-json3-dev libtomlplusplus-dev libcgal-dev
+  libcli11-dev libfmt-dev nlohmann-json3-dev libtomlplusplus-dev libcgal-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin
   python3 python3-numpy python3-matplotlib python3-scipy
