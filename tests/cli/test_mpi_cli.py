@@ -21,7 +21,9 @@ MPIRUN = None
 HERE = os.path.dirname(os.path.abspath(__file__))
 BED = os.path.join(HERE, "..", "data", "liggghts", "bed.dump")  # 1800 spheres, 10D x 10D, periodic in x and y
 # CI runs as root, which Open MPI refuses unless told; the suite's ranks share two cores.
-ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_btl="self,vader")
+# In containers the shared-memory transport's single-copy path (CMA, ptrace) is often forbidden: off.
+ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_btl="self,vader",
+           OMPI_MCA_btl_vader_single_copy_mechanism="none")
 # Numbers that say how it ran, not what it computed.
 HOW_IT_RAN = {"wall_time", "fine_steps_per_second", "out", "ranks", "threads", "resumed_from_step"}
 
@@ -79,19 +81,19 @@ class Percolate(unittest.TestCase):
     def test_stopped_under_three_ranks_resumes_under_two(self):
         with tempfile.TemporaryDirectory() as d:
             whole, parts = os.path.join(d, "whole"), os.path.join(d, "parts")
-            run_json("percolate", *FINES[:-1], "--time", "1.0", "--out", whole, "--threads", "1")
+            run_json("percolate", *FINES[:-1], "--time", "2.0", "--out", whole, "--threads", "1")
             p = subprocess.Popen([MPIRUN, "-np", "3", "--oversubscribe", cli_common.EXE, "percolate", *FINES,
-                                  "--time", "1.0", "--out", parts, "--threads", "1"],
+                                  "--time", "2.0", "--out", parts, "--threads", "1"],
                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
             checkpoint = os.path.join(parts, "checkpoint.json")
-            time.sleep(2.0)
+            time.sleep(4.0)  # well past the ranks' start, well before the end (~10 s)
             p.send_signal(signal.SIGTERM)  # mpirun passes it on to every rank
             p.communicate(timeout=120)
             self.assertTrue(os.path.exists(checkpoint), "the stopped run wrote its checkpoint")
             step = read_json(checkpoint)["step"]
             self.assertGreater(step, 0)
-            self.assertLess(step, 200000)
-            code, out, err = mpirun(2, "percolate", *FINES, "--time", "1.0", "--out", parts, "--threads", "1",
+            self.assertLess(step, 400000)
+            code, out, err = mpirun(2, "percolate", *FINES, "--time", "2.0", "--out", parts, "--threads", "1",
                                     "--resume", checkpoint)
             self.assertEqual(code, 0, err)
             self.assertEqual(json.loads(out)["resumed_from_step"], step)
