@@ -148,42 +148,28 @@ double first_pressure(const CompressionOptions& o) {
 }
 
 // Step 2's set-up for a bed `source` (the packing, or a checkpoint's state) between the walls at
-// its box's lo.z and hi.z, at pressure P.
-struct StartGeometry {
-  double pressure = 0.0;
-  double floor_z = 0.0;
-  double area = 0.0;
-  double height0 = 0.0;
-  double solid = 0.0;
-  double strain = 0.0;  // eps0, the pre-compression
-  double overlap_estimate = 0.0;
-  double lid_z = 0.0;
-  double time_step = 0.0;
-  dem::ServoControl servo;
-  double compressed_z(double z) const { return floor_z + (z - floor_z) * (1.0 - strain); }
-};
-
-StartGeometry start_geometry(const CompressionOptions& o, const bed::Bed& source, double pressure) {
+// its box's lo.z and hi.z, at pressure P; its bed left empty (compression_start fills it).
+CompressionStart start_geometry(const CompressionOptions& o, const bed::Bed& source, double pressure) {
   const bed::Box& pbox = source.box;
   if (!(pbox.periodic[0] && pbox.periodic[1]) || pbox.periodic[2]) refuse("the packing must be periodic in x and y, bounded in z");
   const double D = reference_diameter(o.distribution);
-  StartGeometry g;
-  g.pressure = pressure;
-  g.floor_z = pbox.lo.z;
-  g.area = pbox.length(0) * pbox.length(1);
+  CompressionStart g;
+  g.pressure_pa = pressure;
+  g.floor_z_m = pbox.lo.z;
+  g.area_m2 = pbox.length(0) * pbox.length(1);
   double d_min = std::numeric_limits<double>::infinity();
   for (double r : source.radius) {
     d_min = std::min(d_min, 2.0 * r);
-    g.solid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    g.solid_volume_m3 += 4.0 / 3.0 * std::numbers::pi * r * r * r;
   }
-  g.height0 = pbox.length(2);
-  g.overlap_estimate =
+  g.height0_m = pbox.length(2);
+  g.mean_overlap_estimate =
       force_balance_overlap_over_D(pressure, o.material, D, o.estimate_coordination, o.estimate_packing_fraction);
   g.strain = strain_estimate(pressure, o, D);
-  g.lid_z = g.floor_z + g.height0 * (1.0 - g.strain);
-  g.servo = servo_for(pressure, g.strain, g.height0, g.area, o.material.density_kg_m3, o.estimate_packing_fraction,
+  g.lid_z_m = g.floor_z_m + g.height0_m * (1.0 - g.strain);
+  g.servo = servo_for(pressure, g.strain, g.height0_m, g.area_m2, o.material.density_kg_m3, o.estimate_packing_fraction,
                       o.servo_time_crossings);
-  g.time_step = compression_time_step(o, d_min, g.overlap_estimate, D);
+  g.time_step_s = compression_time_step(o, d_min, g.mean_overlap_estimate, D);
   return g;
 }
 
@@ -197,18 +183,9 @@ bed::Bed grow_compression_packing(const CompressionOptions& o) {
 
 CompressionStart compression_start(const CompressionOptions& o, const bed::Bed& packing) {
   validate(o);
-  const StartGeometry g = start_geometry(o, packing, first_pressure(o));
-  CompressionStart s;
+  CompressionStart s = start_geometry(o, packing, first_pressure(o));
   s.bed = packing;
-  for (Vec3& x : s.bed.position) x.z = g.compressed_z(x.z);
-  s.pressure_pa = g.pressure;
-  s.strain = g.strain;
-  s.floor_z_m = g.floor_z;
-  s.lid_z_m = g.lid_z;
-  s.area_m2 = g.area;
-  s.time_step_s = g.time_step;
-  s.servo = g.servo;
-  s.mean_overlap_estimate = g.overlap_estimate;
+  for (Vec3& x : s.bed.position) x.z = s.compressed_z(x.z);
   return s;
 }
 
@@ -329,12 +306,12 @@ CompressionResult compress_bed(const CompressionOptions& o, const ProgressCallba
     prev_overlap = resume->previous_mean_overlap;
   }
   const bed::Bed& source = resume_dem ? resume->state : packing;
-  const StartGeometry start = start_geometry(o, source, resume_dem ? resume->pressure_pa : first_pressure(o));
-  const double floor_z = start.floor_z;
-  const double area = start.area;
-  const double solid = start.solid;
-  double pressure = start.pressure;
-  result.ls_packing_fraction = resume_dem ? std::numeric_limits<double>::quiet_NaN() : solid / (area * start.height0);
+  const CompressionStart start = start_geometry(o, source, resume_dem ? resume->pressure_pa : first_pressure(o));
+  const double floor_z = start.floor_z_m;
+  const double area = start.area_m2;
+  const double solid = start.solid_volume_m3;
+  double pressure = start.pressure_pa;
+  result.ls_packing_fraction = resume_dem ? std::numeric_limits<double>::quiet_NaN() : solid / (area * start.height0_m);
 
   dem::Particles particles;
   particles.reserve(source.size());
@@ -353,20 +330,20 @@ CompressionResult compress_bed(const CompressionOptions& o, const ProgressCallba
     dem::Wall top;
     top.axis = 2;
     top.normal_positive = false;
-    top.position_m = start.lid_z;
+    top.position_m = start.lid_z_m;
     top.material = 0;
     top.motion = dem::WallMotion::servo;
     top.servo = start.servo;
     walls.push_back(top);
   }
   dem::SimulationConfig config;
-  config.dt_s = start.time_step;
+  config.dt_s = start.time_step_s;
   config.law = contact::HertzMindlinLaw::Parameters{};
   config.skin_m = o.skin_over_D * D;
   config.max_time_step_fraction = std::numeric_limits<double>::infinity();
   config.threads = o.threads;
   bed::Box box = source.box;
-  box.hi.z = floor_z + start.height0;
+  box.hi.z = floor_z + start.height0_m;
   dem::Simulation sim(particles, std::vector<contact::Material>{o.material}, walls, box, config);
   std::vector<Vec3> check_reference;
   if (resume_dem && resume->dynamics) {

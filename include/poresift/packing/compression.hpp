@@ -128,6 +128,9 @@ struct CompressionStart {
   double time_step_s = 0.0;
   dem::ServoControl servo;
   double mean_overlap_estimate = 0.0;  // delta/D of force balance at the estimated z and phi
+  double height0_m = 0.0;              // the packing's height between the walls, before the strain
+  double solid_volume_m3 = 0.0;        // of its spheres
+  double compressed_z(double z) const noexcept { return floor_z_m + (z - floor_z_m) * (1.0 - strain); }
 };
 CompressionStart compression_start(const CompressionOptions& options, const bed::Bed& packing);
 
