@@ -446,14 +446,14 @@ std::vector<std::uint8_t> case_message(std::size_t case_index) {
   return m;
 }
 
-struct Outcome {
+struct CaseOutcome {
   std::size_t case_index = 0;
   JobState state = JobState::done;
   double wall_s = 0.0;
   std::string error;
 };
 
-std::vector<std::uint8_t> outcome_message(const Outcome& o) {
+std::vector<std::uint8_t> outcome_message(const CaseOutcome& o) {
   const auto k = static_cast<std::uint64_t>(o.case_index);
   std::vector<std::uint8_t> m(sizeof k + 1 + sizeof(double) + o.error.size());
   std::memcpy(m.data(), &k, sizeof k);
@@ -463,8 +463,8 @@ std::vector<std::uint8_t> outcome_message(const Outcome& o) {
   return m;
 }
 
-Outcome read_outcome(const std::vector<std::uint8_t>& m) {
-  Outcome o;
+CaseOutcome read_outcome(const std::vector<std::uint8_t>& m) {
+  CaseOutcome o;
   std::uint64_t k = 0;
   if (m.size() < sizeof k + 1 + sizeof(double)) throw std::runtime_error("a rank sent a malformed reply");
   std::memcpy(&k, m.data(), sizeof k);
@@ -475,9 +475,9 @@ Outcome read_outcome(const std::vector<std::uint8_t>& m) {
   return o;
 }
 
-Outcome run_case(CaseRun& c, std::size_t case_index, const run::StopToken& stop) {
+CaseOutcome run_case(CaseRun& c, std::size_t case_index, const run::StopToken& stop) {
   const auto t0 = std::chrono::steady_clock::now();
-  Outcome o{case_index, JobState::done, 0.0, {}};
+  CaseOutcome o{case_index, JobState::done, 0.0, {}};
   try {
     o.state = c.work(stop) == run::Outcome::finished ? JobState::done : JobState::stopped;
   } catch (const std::exception& e) {
@@ -501,7 +501,7 @@ bool run_schedule(Schedule& s, std::size_t local, run::Collective* ranks, const 
                   const run::StopToken& stop) {
   std::mutex mutex;
   std::condition_variable changed;
-  std::vector<Outcome> finished_locally;  // under mutex
+  std::vector<CaseOutcome> finished_locally;  // under mutex
   std::vector<JobState> state(s.jobs.size(), JobState::waiting);
   std::vector<std::size_t> job_of(s.runs.cases.size(), kNoJob);
   for (std::size_t j = 0; j < s.jobs.size(); ++j) job_of[s.jobs[j].case_index] = j;
@@ -527,7 +527,7 @@ bool run_schedule(Schedule& s, std::size_t local, run::Collective* ranks, const 
   for (int r = 1; ranks != nullptr && r < ranks->size(); ++r) slots.push_back({r, kNoJob});
   std::vector<std::thread> threads;
 
-  const auto finish = [&](const Outcome& o) {
+  const auto finish = [&](const CaseOutcome& o) {
     const std::size_t j = job_of[o.case_index];
     CaseRun& c = s.runs.cases[o.case_index];
     c.wall_time_s = o.wall_s;
@@ -565,7 +565,7 @@ bool run_schedule(Schedule& s, std::size_t local, run::Collective* ranks, const 
         const std::size_t case_index = s.jobs[next].case_index;
         if (slot.rank == 0) {
           threads.emplace_back([&, case_index] {
-            Outcome o = run_case(s.runs.cases[case_index], case_index, stop);
+            CaseOutcome o = run_case(s.runs.cases[case_index], case_index, stop);
             const std::lock_guard lock(mutex);
             finished_locally.push_back(std::move(o));
             changed.notify_all();
@@ -575,7 +575,7 @@ bool run_schedule(Schedule& s, std::size_t local, run::Collective* ranks, const 
         }
       }
     if (running == 0) break;
-    std::vector<Outcome> outcomes;
+    std::vector<CaseOutcome> outcomes;
     {
       std::unique_lock lock(mutex);
       if (ranks == nullptr || ranks->size() == 1) changed.wait(lock, [&] { return !finished_locally.empty(); });
@@ -584,7 +584,7 @@ bool run_schedule(Schedule& s, std::size_t local, run::Collective* ranks, const 
     }
     if (ranks != nullptr && ranks->size() > 1)
       while (auto message = ranks->try_receive()) outcomes.push_back(read_outcome(message->second));
-    for (const Outcome& o : outcomes) finish(o);
+    for (const CaseOutcome& o : outcomes) finish(o);
   }
   for (auto& t : threads) t.join();
   for (int r = 1; ranks != nullptr && r < ranks->size(); ++r) ranks->send(r, case_message(kNoJob));
