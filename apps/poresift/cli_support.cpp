@@ -125,9 +125,12 @@ void print_json(const nlohmann::json& j) { std::cout << j.dump() << '\n'; }
 
 std::string format_duration(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
-  if (s < 60) return fmt::format("{:.0f}s", s);
-  if (s < 3600) return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60));
-  return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
+  // Rounded once to the unit shown last, so that 119.6 s reads 2m00s, not 1m60s.
+  const auto seconds = static_cast<long long>(std::llround(s));
+  if (seconds < 60) return fmt::format("{}s", seconds);
+  if (seconds < 3600) return fmt::format("{}m{:02}s", seconds / 60, seconds % 60);
+  const auto minutes = static_cast<long long>(std::llround(s / 60));
+  return fmt::format("{}h{:02}m", minutes / 60, minutes % 60);
 }
 
 namespace {
